@@ -1,0 +1,22 @@
+name: oblique
+description: >-
+  Straight walk of section 3.1 on oblique surfaces (seed section 3.2): same footstep
+  positions, each foot rolled 20 deg about the walking direction so the normals lean
+  towards the walking line (a V-shaped valley). Single support 1.4 s, double support 0.6
+  s, and 2 s extra at the end to stop.
+start: [0.0, 0.0, 0.7]
+goal: [0.0, 1.7, 0.7]
+planner:
+  dt: 0.1
+  height_bounds: [0.4, 0.7]
+contact_defaults: {length: 0.24, width: 0.18, mu: 0.65, friction_model: outer}
+contacts:
+  - {name: right_0, center: [0.12, 0.0, 0.0], rpy_deg: [-20.0, 0.0, 90.0], t_on: 0.0, t_off: 0.6}
+  - {name: left_0, center: [-0.12, 0.0, 0.0], rpy_deg: [20.0, 0.0, 90.0], t_on: 0.0, t_off: 2.6}
+  - {name: right_1, center: [0.12, 0.3, 0.0], rpy_deg: [-20.0, 0.0, 90.0], t_on: 2.0, t_off: 4.6}
+  - {name: left_1, center: [-0.12, 0.6, 0.0], rpy_deg: [20.0, 0.0, 90.0], t_on: 4.0, t_off: 6.6}
+  - {name: right_2, center: [0.12, 0.9, 0.0], rpy_deg: [-20.0, 0.0, 90.0], t_on: 6.0, t_off: 8.6}
+  - {name: left_2, center: [-0.12, 1.2, 0.0], rpy_deg: [20.0, 0.0, 90.0], t_on: 8.0, t_off: 10.6}
+  - {name: right_3, center: [0.12, 1.5, 0.0], rpy_deg: [-20.0, 0.0, 90.0], t_on: 10.0, t_off: 12.6}
+  - {name: left_3, center: [-0.12, 1.7, 0.0], rpy_deg: [20.0, 0.0, 90.0], t_on: 12.0, t_off: 16.6}
+  - {name: right_4, center: [0.12, 1.7, 0.0], rpy_deg: [-20.0, 0.0, 90.0], t_on: 14.0, t_off: 16.6}

@@ -1,0 +1,423 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Gravito-inertial wrench cone (GIWC) of a stance, verified, with a per-stance cache.
+
+For a stance (set of active surfaces ``i``), the contact wrench about the world origin is
+``w_c = sum_i A_i w_i`` with ``A_i`` = :func:`~giwc_planner.wrench_cone.compute_surface_to_world`
+and ``w_i`` in surface ``i``'s cone. Newton-Euler for the point-mass CoM gives
+``w_gi = -w_c`` with ``w_gi = (m (g - a), p x m (g - a))`` (seed eq. 9), so the GIWC span is
+``V_GIWC = -[A_1 V_surf^1 ... A_n V_surf^n]`` (seed eq. 5-6) and its face form ``U_giwc``
+satisfies ``U_giwc @ w_gi <= 0`` (seed eq. 7).
+
+How the face form is obtained, recorded in :attr:`Giwc.method`:
+
+- ``'closed_form'``: one surface; the closed-form rectangle rows mapped to the world, exact.
+- ``'float'``: cddlib double description in floating point on a well-conditioned copy of the
+  span (wrenches taken about the stance centroid, torques divided by the stance radius,
+  generators of unit norm), then **verified both ways**: every generator satisfies every
+  face, and every extreme ray of the faces (recomputed by cddlib from the faces) is a
+  non-negative combination of the generators (NNLS residual).
+- ``'snapped'``: when float conversion fails on surfaces whose orientations differ by less
+  than :data:`SNAP_ANGLE` (nearly coplanar stances, where float double description is known
+  to fail), each such surface is replaced by a slightly smaller one (reduced friction and
+  size) in its neighbour's exact orientation. A certificate checks that every generator of
+  the replacement satisfies the original surface's exact closed-form face form, so the
+  snapped cone is a subset of the true one (conservative, never unsafe); it is then
+  converted in float and verified as above.
+- ``'exact'``: when float conversion raises or fails verification, the same span is rounded
+  to integers (:data:`~giwc_planner.double_description.EXACT_BITS` bits per generator) and
+  converted with GMP rationals; only the rounding, of relative size ``2**-EXACT_BITS``,
+  separates the result from the true cone and the generator residual is checked again.
+
+A cone that passes neither path raises :class:`~giwc_planner.exceptions.ConeError`; an
+unverified cone is never returned.
+"""
+
+from collections import OrderedDict
+from dataclasses import dataclass
+import time
+from typing import Dict, Optional, Sequence, Tuple
+
+import numpy as np
+from scipy.optimize import nnls
+
+from .contact import compute_skew, ContactSurface
+from .double_description import (compute_face_from_span, compute_integer_generators,
+                                 compute_span_from_face, normalize_rows,
+                                 remove_duplicate_rows)
+from .exceptions import ConeError
+from .wrench_cone import compute_surface_face, compute_surface_span, compute_surface_to_world
+
+#: Largest ``u @ v`` allowed for unit face rows and unit generators (float path).
+FACE_TOLERANCE = 1e-9
+#: Largest relative NNLS residual of a face-form extreme ray against the generators.
+RAY_TOLERANCE = 1e-6
+#: Largest ``u @ v`` allowed after exact conversion of rounded generators.
+EXACT_FACE_TOLERANCE = 1e-6
+#: Surfaces whose orientations differ by less than this [rad] may be snapped together.
+SNAP_ANGLE = 0.02
+#: Largest ``u @ g`` of a snapped surface's generator against its original cone.
+SNAP_TOLERANCE = 1e-12
+#: Smallest relative shrink of a snapped surface: a shrink of 1e-8 would leave edges
+#: nearly (not exactly) aligned, the degenerate case float arithmetic fails on.
+SNAP_MIN_SHRINK = 2e-3
+
+
+@dataclass(frozen=True, eq=False)
+class Giwc:
+    """
+    Face form of a stance's gravito-inertial wrench cone, with how it was obtained.
+
+    Attributes
+    ----------
+    faces : np.ndarray
+        Shape (m, 6), unit rows ``u`` with ``u @ w_gi <= 0``; ``w_gi = (f [N], tau [N m])``
+        about the world origin, world frame.
+    span : np.ndarray
+        Shape (6, 16 n), generators of the same cone (world frame, origin).
+    method : str
+        ``'closed_form'``, ``'float'`` or ``'exact'``.
+    rows_raw : int
+        Rows returned by the conversion, before duplicate removal.
+    face_residual : float
+        ``max(u @ v)`` over unit faces and unit generators (conditioned frame).
+    ray_residual : float
+        Largest relative NNLS residual of an extreme ray of the faces (float path), 0 for
+        closed form, NaN when not computed (exact path).
+    time_s : float
+        Wall time spent computing and verifying [s].
+    notes : str
+        Why a fallback was taken, if one was.
+
+    """
+
+    faces: np.ndarray
+    span: np.ndarray
+    method: str
+    rows_raw: int
+    face_residual: float
+    ray_residual: float
+    time_s: float
+    notes: str = ''
+
+    @property
+    def num_rows(self) -> int:
+        """Return the number of face rows ``m``."""
+        return int(self.faces.shape[0])
+
+    def compute_margin(self, wrench_gi: np.ndarray) -> float:
+        """
+        Return ``-max(u @ w_gi)`` normalized by ``|w_gi|``: > 0 inside, < 0 outside.
+
+        Parameters
+        ----------
+        wrench_gi : np.ndarray
+            Shape (6,), gravito-inertial wrench about the world origin.
+
+        Returns
+        -------
+        float
+            Distance-like margin to the cone boundary (unit rows), relative to the wrench.
+
+        """
+        norm = max(float(np.linalg.norm(wrench_gi)), 1e-12)
+        return float(-np.max(self.faces @ wrench_gi) / norm)
+
+
+def compute_stance_span(surfaces: Sequence[ContactSurface],
+                        reference: np.ndarray = np.zeros(3)) -> np.ndarray:
+    """
+    Stack the surfaces' contact wrench generators in the world frame (seed eq. 5-6).
+
+    Parameters
+    ----------
+    surfaces : sequence of ContactSurface
+        The stance.
+    reference : np.ndarray
+        Shape (3,), point about which torques are taken [m].
+
+    Returns
+    -------
+    np.ndarray
+        Shape (6, 16 n), contact-wrench generators (not yet negated into GIWC).
+
+    """
+    return np.hstack([compute_surface_to_world(surface, reference) @ compute_surface_span(surface)
+                      for surface in surfaces])
+
+
+def _compute_conditioning(surfaces: Sequence[ContactSurface]) -> Tuple[np.ndarray, float]:
+    """Return the stance centroid [m] and radius [m] used to condition the conversion."""
+    vertices = np.vstack([surface.vertices_in_world() for surface in surfaces])
+    centroid = vertices.mean(axis=0)
+    radius = max(float(np.max(np.linalg.norm(vertices - centroid, axis=1))), 0.05)
+    return centroid, radius
+
+
+def _compute_face_residual(faces: np.ndarray, generators: np.ndarray) -> float:
+    """Return ``max(u @ v)`` over unit rows and unit columns (<= 0 when all hold)."""
+    if faces.size == 0:
+        return 0.0
+    return float(np.max(faces @ generators))
+
+
+def _compute_ray_residual(faces: np.ndarray, generators: np.ndarray) -> float:
+    """Return the worst relative NNLS residual of the faces' extreme rays on the generators."""
+    if faces.size == 0:
+        # No face: the cone claims to be all of R^n; check +-e_i are in the span.
+        rays = np.hstack([np.eye(generators.shape[0]), -np.eye(generators.shape[0])])
+    else:
+        rays = compute_span_from_face(faces, 'float')
+    worst = 0.0
+    for ray in rays.T:
+        norm = float(np.linalg.norm(ray))
+        if norm == 0.0:
+            continue
+        _, residual = nnls(generators, ray / norm)
+        worst = max(worst, float(residual))
+    return worst
+
+
+def _from_conditioned(faces: np.ndarray, centroid: np.ndarray, radius: float) -> np.ndarray:
+    """
+    Map conditioned contact-wrench faces to GIWC faces about the world origin.
+
+    The conditioned wrench is ``w' = D T w_c`` with ``T`` moving torques from the origin to
+    the centroid (``tau_q = tau_o - q x f``) and ``D = diag(1, 1, 1, 1/r, 1/r, 1/r)``, and
+    ``w_gi = -w_c``, so ``U_giwc = -U' D T``.
+    """
+    transform = np.eye(6)
+    transform[3:, :3] = -compute_skew(centroid)
+    transform[3:, :] /= radius
+    return normalize_rows(-faces @ transform).reshape(-1, 6)
+
+
+def compute_rotation_angle(rotation_a: np.ndarray, rotation_b: np.ndarray) -> float:
+    """Return the angle [rad] of the relative rotation ``R_a^T R_b``."""
+    chord = float(np.linalg.norm(rotation_a - rotation_b)) / (2.0 * np.sqrt(2.0))
+    return 2.0 * float(np.arcsin(min(chord, 1.0)))
+
+
+def _certify_inside(original: ContactSurface, candidate: ContactSurface) -> float:
+    """Return ``max(u @ g)``: candidate's unit generators against original's exact faces."""
+    faces = normalize_rows(compute_surface_face(original)
+                           @ np.linalg.inv(compute_surface_to_world(original)))
+    generators = normalize_rows(
+        (compute_surface_to_world(candidate) @ compute_surface_span(candidate)).T).T
+    return float(np.max(faces @ generators))
+
+
+def snap_surfaces(surfaces: Sequence[ContactSurface],
+                  max_angle: float = SNAP_ANGLE) -> Tuple[list, str]:
+    """
+    Give nearly parallel surfaces exactly equal orientations, conservatively.
+
+    Each surface whose orientation is within ``max_angle`` of an earlier (kept) surface
+    takes that surface's rotation, with friction and size shrunk until every generator of
+    its new cone satisfies its original exact face form (the certificate).
+
+    Parameters
+    ----------
+    surfaces : sequence of ContactSurface
+        The stance.
+    max_angle : float
+        Largest orientation difference snapped [rad].
+
+    Returns
+    -------
+    tuple
+        The new surfaces (same order) and a description of what was snapped ('' if
+        nothing).
+
+    Raises
+    ------
+    ConeError
+        If no shrink factor yields a certificate.
+
+    """
+    result = list(surfaces)
+    notes = []
+    for index, surface in enumerate(surfaces):
+        for leader in result[:index]:
+            angle = compute_rotation_angle(leader.rotation, surface.rotation)
+            if angle == 0.0 or angle >= max_angle:
+                continue
+            radius = float(np.hypot(surface.half_length, surface.half_width))
+            shrink = max(SNAP_MIN_SHRINK,
+                         2.0 * angle * (1.0 + surface.pyramid_mu ** 2) / surface.pyramid_mu
+                         + 2.0 * angle * radius / min(surface.half_length, surface.half_width))
+            for _ in range(8):
+                if shrink >= 1.0:
+                    break
+                candidate = ContactSurface(
+                    center=surface.center, rotation=leader.rotation,
+                    length=surface.length * (1.0 - shrink), width=surface.width * (1.0 - shrink),
+                    mu=surface.mu * (1.0 - shrink), friction_model=surface.friction_model,
+                    name=surface.name)
+                certificate = _certify_inside(surface, candidate)
+                if certificate <= SNAP_TOLERANCE:
+                    result[index] = candidate
+                    notes.append(f'surface {index} snapped by {angle:.2e} rad, shrunk by '
+                                 f'{shrink:.2e} (certificate {certificate:.1e})')
+                    break
+                shrink *= 2.0
+            else:
+                raise ConeError(f'surface {index}: no certified snap for angle {angle:.3g} rad')
+            break
+    return result, '; '.join(notes)
+
+
+def _convert_float(surfaces: Sequence[ContactSurface]):
+    """Run the conditioned, verified float conversion; return (faces, residuals) or raise."""
+    centroid, radius = _compute_conditioning(surfaces)
+    conditioned = compute_stance_span(surfaces, centroid)
+    conditioned[3:] /= radius
+    conditioned = normalize_rows(conditioned.T).T
+    faces = normalize_rows(compute_face_from_span(conditioned, 'float')).reshape(-1, 6)
+    face_residual = _compute_face_residual(faces, conditioned)
+    if face_residual > FACE_TOLERANCE:
+        raise ConeError(f'float faces violated by a generator by {face_residual:.3g}')
+    ray_residual = _compute_ray_residual(faces, conditioned)
+    if ray_residual > RAY_TOLERANCE:
+        raise ConeError(f'float faces admit a ray outside the span (residual {ray_residual:.3g})')
+    unique, _ = remove_duplicate_rows(faces)
+    return (_from_conditioned(unique, centroid, radius), len(faces), face_residual,
+            ray_residual)
+
+
+def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -> Giwc:
+    """
+    Compute the verified face form of a stance's GIWC.
+
+    Parameters
+    ----------
+    surfaces : sequence of ContactSurface
+        Active contacts of the stance, at least one.
+    arithmetic : str
+        ``'auto'`` (closed form for one contact, float with verification, exact fallback),
+        ``'float'`` (no fallback: raise if verification fails) or ``'exact'``.
+
+    Returns
+    -------
+    Giwc
+        The face form and its provenance.
+
+    Raises
+    ------
+    ConeError
+        If no method produced a verified cone.
+
+    """
+    start = time.perf_counter()
+    surfaces = list(surfaces)
+    if not surfaces:
+        raise ConeError('a stance needs at least one contact surface')
+    if arithmetic not in ('auto', 'float', 'exact'):
+        raise ConeError(f"arithmetic must be 'auto', 'float' or 'exact', got {arithmetic!r}")
+    span_world = -compute_stance_span(surfaces)
+    if len(surfaces) == 1 and arithmetic == 'auto':
+        surface = surfaces[0]
+        # U_surf w_s <= 0 with w_s = A^-1 w_c = -A^-1 w_gi.
+        inverse = np.linalg.inv(compute_surface_to_world(surface))
+        faces = normalize_rows(-compute_surface_face(surface) @ inverse)
+        residual = _compute_face_residual(faces, normalize_rows(span_world.T).T)
+        return Giwc(faces, span_world, 'closed_form', len(faces), residual, 0.0,
+                    time.perf_counter() - start)
+    notes = []
+    if arithmetic in ('auto', 'float'):
+        attempts = [('float', surfaces, '')]
+        if arithmetic == 'auto':
+            attempts.append(('snapped', None, ''))
+        for method, candidate, _ in attempts:
+            try:
+                if candidate is None:
+                    candidate, snapped = snap_surfaces(surfaces)
+                    if not snapped:
+                        continue
+                    notes.append(snapped)
+                faces, rows_raw, face_residual, ray_residual = _convert_float(candidate)
+                return Giwc(faces, span_world, method, rows_raw, face_residual, ray_residual,
+                            time.perf_counter() - start, '; '.join(notes))
+            except ConeError as err:
+                notes.append(f'{method} conversion failed: {err}')
+        if arithmetic == 'float':
+            raise ConeError(f'{len(surfaces)}-contact stance: {"; ".join(notes)}')
+    centroid, radius = _compute_conditioning(surfaces)
+    conditioned = compute_stance_span(surfaces, centroid)
+    conditioned[3:] /= radius
+    conditioned = normalize_rows(conditioned.T).T
+    integer = compute_integer_generators(conditioned)
+    faces = normalize_rows(compute_face_from_span(integer, 'exact')).reshape(-1, 6)
+    face_residual = _compute_face_residual(faces, conditioned)
+    if face_residual > EXACT_FACE_TOLERANCE:
+        raise ConeError(
+            f'{len(surfaces)}-contact stance: exact conversion residual {face_residual:.3g} '
+            f'exceeds {EXACT_FACE_TOLERANCE:g} ({"; ".join(notes)})')
+    unique, _ = remove_duplicate_rows(faces)
+    return Giwc(_from_conditioned(unique, centroid, radius), span_world, 'exact', len(faces),
+                face_residual, float('nan'), time.perf_counter() - start, '; '.join(notes))
+
+
+class GiwcCache:
+    """
+    Bounded least-recently-used cache of stance GIWCs, keyed by surface geometry.
+
+    A stance whose surfaces did not change (same :meth:`ContactSurface.key`, in any order)
+    is never recomputed.
+
+    Parameters
+    ----------
+    capacity : int
+        Maximum number of stances kept.
+    arithmetic : str
+        Passed to :func:`compute_giwc`.
+
+    """
+
+    def __init__(self, capacity: int = 256, arithmetic: str = 'auto'):
+        self.capacity = int(capacity)
+        self.arithmetic = arithmetic
+        self._entries: 'OrderedDict[tuple, Giwc]' = OrderedDict()
+        self.hits = 0
+        self.misses = 0
+
+    def get(self, surfaces: Sequence[ContactSurface]) -> Giwc:
+        """Return the GIWC of ``surfaces``, computing it only on a cache miss."""
+        key = tuple(sorted(surface.key() for surface in surfaces))
+        cone = self._entries.get(key)
+        if cone is not None:
+            self._entries.move_to_end(key)
+            self.hits += 1
+            return cone
+        self.misses += 1
+        cone = compute_giwc(surfaces, self.arithmetic)
+        self._entries[key] = cone
+        while len(self._entries) > self.capacity:
+            self._entries.popitem(last=False)
+        return cone
+
+    def __len__(self) -> int:
+        """Return the number of cached stances."""
+        return len(self._entries)
+
+    def stats(self) -> Dict[str, int]:
+        """Return hits, misses and size."""
+        return {'hits': self.hits, 'misses': self.misses, 'size': len(self)}
+
+
+def find_cached(cache: Optional[GiwcCache], surfaces: Sequence[ContactSurface]) -> Giwc:
+    """Return the GIWC from ``cache`` when given, else compute it."""
+    return cache.get(surfaces) if cache is not None else compute_giwc(surfaces)

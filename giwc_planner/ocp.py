@@ -1,0 +1,553 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+CoM trajectory optimization with CasADi and IPOPT (seed section 2.3, eq. 8-12).
+
+Notation (seed eq. 8-12), one step ``k = 0..N`` every ``dt`` seconds:
+
+- state ``x_k = (p_com_k, v_com_k)`` [m, m/s], input ``u_k`` = CoM acceleration [m/s^2];
+- explicit Euler double integrator: ``p_{k+1} = p_k + dt v_k``, ``v_{k+1} = v_k + dt u_k``;
+- cost ``sum_k u_k^T u_k``;
+- ``w_gi(p, u) = (m (g - u), p x m (g - u))`` (eq. 9; eq. 12's ``v_dot x m (g - v_dot)`` is a
+  typo for this) about the world origin;
+- ``'face'`` formulation: ``U_giwc(stance(k)) w_gi(p_k, u_k) <= 0`` (eq. 11), for
+  ``k < N``, and at ``k = N`` with ``u = 0`` (the robot must stand still at the goal);
+- ``'contact_wrench'`` formulation: per active contact ``j`` a wrench ``w_kj`` (surface
+  frame, at its center) with ``U_surf_j w_kj <= 0`` (closed form, exact for any geometry)
+  and ``sum_j A_j w_kj + w_gi(p_k, u_k) = 0``; no double description at all;
+- height band ``z_floor(k) + low <= p_z <= z_floor(k) + high`` with ``z_floor`` the lowest
+  active contact center (eq. 12), start position and velocity, goal position, zero final
+  velocity, and optionally ``v_k . axis >= 0``.
+
+Wrench rows are divided by ``m |g|`` (body weight), so constraint values are in units of
+body weight. Building is separated from solving: :class:`OcpStructure` holds one ``nlpsol``
+per problem shape (horizon, padded row count, contact slots), whose numbers (face matrices,
+surface maps, bounds) are all parameters, so a new sequence with the same shape reuses it.
+"""
+
+from dataclasses import dataclass, field
+import time
+from typing import Dict, List, Optional, Sequence, Tuple
+
+import casadi as ca
+import numpy as np
+
+from .exceptions import OcpFailed
+from .schedule import ContactSequence, stance_surfaces, StanceSchedule
+from .settings import PlannerSettings
+from .wrench_cone import compute_surface_face, compute_surface_to_world
+
+#: Face rows are padded to a multiple of this, so similar stances share one solver.
+ROW_PADDING = 32
+#: Rows of the closed-form face form of one rectangle.
+SURFACE_ROWS = 16
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """
+    A converged CoM trajectory.
+
+    Attributes
+    ----------
+    times : np.ndarray
+        Shape (N + 1,), time of each step from the plan start [s].
+    positions : np.ndarray
+        Shape (N + 1, 3), CoM position, planning frame [m].
+    velocities : np.ndarray
+        Shape (N + 1, 3), CoM velocity [m/s].
+    accelerations : np.ndarray
+        Shape (N + 1, 3), CoM acceleration applied from step k to k + 1 [m/s^2]; the last
+        row is 0 (standing at the goal).
+    stance_of_step : np.ndarray
+        Shape (N + 1,), int, stance index of each step.
+    num_contacts : np.ndarray
+        Shape (N + 1,), int, active contacts of each step.
+    margins : np.ndarray
+        Shape (N + 1,), GIWC margin of each step, in body weights (> 0 inside).
+    formulation : str
+        Constraint formulation used.
+    status : str
+        ``'ok'``.
+    return_status : str
+        IPOPT's return status.
+    iterations : int
+        IPOPT iterations.
+    cone_time_s, build_time_s, solve_time_s : float
+        Wall times of cone construction, problem build (0 when reused) and IPOPT [s].
+    max_violation : float
+        Largest constraint violation of the returned iterate (scaled units).
+    cone_methods : list of str
+        How each stance's cone was obtained (face formulation).
+
+    """
+
+    times: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+    stance_of_step: np.ndarray
+    num_contacts: np.ndarray
+    margins: np.ndarray
+    formulation: str
+    status: str
+    return_status: str
+    iterations: int
+    cone_time_s: float
+    build_time_s: float
+    solve_time_s: float
+    max_violation: float
+    cone_methods: List[str] = field(default_factory=list)
+    solution: Dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+
+    @property
+    def min_margin(self) -> float:
+        """Return the smallest per-step GIWC margin [body weights]."""
+        return float(np.min(self.margins))
+
+    @property
+    def num_steps(self) -> int:
+        """Return ``N``."""
+        return len(self.times) - 1
+
+
+def compute_height_floor(sequence: ContactSequence, schedule: StanceSchedule) -> np.ndarray:
+    """
+    Return ``z_floor`` at each step: the lowest active contact center [m], shape (N + 1,).
+
+    Steps without contact (flight) take the previous step's floor.
+    """
+    floors = []
+    for stance in schedule.stances:
+        surfaces = stance_surfaces(sequence, stance)
+        floors.append(min(s.center[2] for s in surfaces) if surfaces else np.nan)
+    floors = np.array(floors)[schedule.stance_of_step]
+    for k in range(1, len(floors)):
+        if np.isnan(floors[k]):
+            floors[k] = floors[k - 1]
+    return floors
+
+
+def compute_default_start(sequence: ContactSequence, schedule: StanceSchedule,
+                          settings: PlannerSettings) -> np.ndarray:
+    """
+    Return the start used when a sequence gives none [m], shape (3,).
+
+    The CoM starts above the centroid of the initial stance's centers, ``nominal_height``
+    above the lowest of them (clipped into the height band).
+    """
+    surfaces = stance_surfaces(sequence, schedule.stances[0])
+    centers = np.array([s.center for s in surfaces])
+    floor = float(np.min(centers[:, 2]))
+    low, high = settings.height_bounds
+    height = min(max(settings.nominal_height, low), high)
+    return np.array([centers[:, 0].mean(), centers[:, 1].mean(), floor + height])
+
+
+class OcpStructure:
+    """
+    One CasADi/IPOPT problem for a fixed shape, reusable across sequences.
+
+    Parameters
+    ----------
+    num_steps : int
+        Horizon ``N``.
+    formulation : str
+        ``'face'`` or ``'contact_wrench'``.
+    width : int
+        Face rows per step (``'face'``) or contact slots per step (``'contact_wrench'``).
+    velocity_axis : bool
+        Whether ``v . axis >= 0`` rows exist.
+    settings : PlannerSettings
+        Solver options (iterations, time limit, tolerance, linear solver).
+
+    """
+
+    def __init__(self, num_steps: int, formulation: str, width: int, velocity_axis: bool,
+                 settings: PlannerSettings):
+        start = time.perf_counter()
+        self.num_steps = num_steps
+        self.formulation = formulation
+        self.width = width
+        self.velocity_axis = velocity_axis
+        n = num_steps
+        positions = ca.SX.sym('p', 3, n + 1)
+        velocities = ca.SX.sym('v', 3, n + 1)
+        accelerations = ca.SX.sym('u', 3, n)
+        # Torque of the gravito-inertial wrench, a variable so that the only nonlinear
+        # constraint is tau = p x f (3 bilinear rows per step) and the cone rows are linear.
+        torques = ca.SX.sym('tau', 3, n + 1)
+        decision = [ca.vec(positions), ca.vec(velocities), ca.vec(accelerations),
+                    ca.vec(torques)]
+        gravity_unit = ca.SX.sym('g_hat', 3)  # g / |g| [-]
+        axis = ca.SX.sym('axis', 3)
+        dt = ca.SX.sym('dt', 1)  # [s]
+        inverse_gravity = ca.SX.sym('inv_g', 1)  # 1 / |g| [s^2/m]
+        parameters = [gravity_unit, axis, dt, inverse_gravity]
+        # Gravito-inertial wrench in body weights: f = (g - u) / |g|, tau = p x f; u_N = 0.
+        inputs = ca.horzcat(accelerations, ca.SX.zeros(3, 1))
+        forces = ca.repmat(gravity_unit, 1, n + 1) - inputs * inverse_gravity
+        wrenches = ca.vertcat(forces, torques)  # (6, N + 1), body weights [-, m]
+        constraints = [
+            ca.vec(positions[:, 1:] - positions[:, :-1] - dt * velocities[:, :-1]),
+            ca.vec(velocities[:, 1:] - velocities[:, :-1] - dt * accelerations),
+            ca.vec(torques - ca.cross(positions, forces)),
+        ]
+        self.families = [('dynamics', 6 * n), ('wrench', 3 * (n + 1))]
+        if formulation == 'face':
+            faces = ca.SX.sym('U', width, 6 * (n + 1))
+            parameters.append(ca.vec(faces))
+            rows = [ca.mtimes(faces[:, 6 * k:6 * k + 6], wrenches[:, k]) for k in range(n + 1)]
+            constraints.append(ca.vertcat(*rows))
+            self.families.append(('giwc', width * (n + 1)))
+        else:
+            slots = width
+            contact = ca.SX.sym('w', 6 * slots, n + 1)  # body weights, surface frames
+            decision.append(ca.vec(contact))
+            maps = ca.SX.sym('A', 6, 6 * slots * (n + 1))
+            faces = ca.SX.sym('U', SURFACE_ROWS, 6 * slots * (n + 1))
+            parameters += [ca.vec(maps), ca.vec(faces)]
+            balance, cone_rows = [], []
+            for k in range(n + 1):
+                total = wrenches[:, k]
+                for j in range(slots):
+                    column = 6 * (slots * k + j)
+                    local = contact[6 * j:6 * j + 6, k]
+                    total = total + ca.mtimes(maps[:, column:column + 6], local)
+                    cone_rows.append(ca.mtimes(faces[:, column:column + 6], local))
+                balance.append(total)
+            constraints += [ca.vertcat(*balance), ca.vertcat(*cone_rows)]
+            self.families += [('balance', 6 * (n + 1)), ('giwc', SURFACE_ROWS * slots * (n + 1))]
+        if velocity_axis:
+            constraints.append(ca.mtimes(axis.T, velocities).T)
+            self.families.append(('velocity_axis', n + 1))
+        x = ca.vertcat(*decision)
+        g = ca.vertcat(*constraints)
+        p = ca.vertcat(*parameters)
+        cost = ca.sumsqr(accelerations) * dt  # [m^2/s^3]
+        options = {
+            'ipopt.print_level': 0, 'print_time': False, 'ipopt.sb': 'yes',
+            'ipopt.max_iter': settings.max_iter, 'ipopt.tol': settings.tol,
+            'ipopt.max_wall_time': settings.max_wall_time,
+            'ipopt.linear_solver': settings.linear_solver,
+            'ipopt.mu_strategy': 'adaptive',
+        }
+        self.solver = ca.nlpsol('com_ocp', 'ipopt', {'x': x, 'p': p, 'f': cost, 'g': g},
+                                options)
+        self.num_x = x.shape[0]
+        self.num_g = g.shape[0]
+        self.build_time_s = time.perf_counter() - start
+
+    def key(self) -> Tuple:
+        """Return the shape key under which this structure is cached."""
+        return (self.num_steps, self.formulation, self.width, self.velocity_axis)
+
+
+@dataclass(frozen=True, eq=False)
+class OcpData:
+    """
+    Numbers of one problem instance: parameters, bounds and initial guess of an OcpStructure.
+
+    Attributes
+    ----------
+    p, lbx, ubx, lbg, ubg, x0 : np.ndarray
+        CasADi ``nlpsol`` arguments.
+    floors : np.ndarray
+        Shape (N + 1,), ``z_floor`` per step [m].
+    unit_faces : list of np.ndarray
+        Per step, the unit face rows used for margins, shape (m_k, 6).
+
+    """
+
+    p: np.ndarray
+    lbx: np.ndarray
+    ubx: np.ndarray
+    lbg: np.ndarray
+    ubg: np.ndarray
+    x0: np.ndarray
+    floors: np.ndarray
+    unit_faces: list
+
+
+def compute_face_width(row_counts: Sequence[int]) -> int:
+    """Return the padded face-row count for stances with ``row_counts`` rows."""
+    largest = max(list(row_counts) + [1])
+    return ROW_PADDING * int(np.ceil(largest / ROW_PADDING))
+
+
+def _normalize(rows: np.ndarray) -> np.ndarray:
+    norms = np.linalg.norm(rows, axis=1, keepdims=True)
+    return rows / np.where(norms > 0.0, norms, 1.0)
+
+
+def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
+                   schedule: StanceSchedule, settings: PlannerSettings, start: np.ndarray,
+                   start_velocity: np.ndarray, stance_faces: Optional[List[np.ndarray]] = None
+                   ) -> OcpData:
+    """
+    Fill an :class:`OcpStructure`'s parameters, bounds and a straight-line initial guess.
+
+    Parameters
+    ----------
+    structure : OcpStructure
+        Problem shape matching ``schedule`` and the formulation.
+    sequence : ContactSequence
+        The contacts.
+    schedule : StanceSchedule
+        Stances per step.
+    settings : PlannerSettings
+        Physical parameters.
+    start, start_velocity : np.ndarray
+        Shape (3,), initial CoM position [m] and velocity [m/s].
+    stance_faces : list of np.ndarray, optional
+        Per stance, GIWC face rows (m_s, 6) (``'face'`` formulation only).
+
+    Returns
+    -------
+    OcpData
+        Everything ``nlpsol`` needs for this instance.
+
+    """
+    n = schedule.num_steps
+    gravity = np.array(settings.gravity)
+    gravity_norm = settings.gravity_norm
+    axis = np.array(settings.positive_velocity_axis or (0.0, 0.0, 0.0))
+    floors = compute_height_floor(sequence, schedule)
+    parameters = [gravity / gravity_norm, axis, [settings.dt], [1.0 / gravity_norm]]
+    num_state = 3 * (n + 1)
+    lbx = np.full(structure.num_x, -np.inf)
+    ubx = np.full(structure.num_x, np.inf)
+    low, high = settings.height_bounds
+    z_index = 3 * np.arange(n + 1) + 2
+    lbx[z_index] = floors + low
+    ubx[z_index] = floors + high
+    lbx[0:3] = ubx[0:3] = start
+    lbx[3 * n:3 * n + 3] = ubx[3 * n:3 * n + 3] = sequence.goal
+    lbx[num_state:num_state + 3] = ubx[num_state:num_state + 3] = start_velocity
+    lbx[2 * num_state - 3:2 * num_state] = ubx[2 * num_state - 3:2 * num_state] = 0.0
+    lbg, ubg = [np.zeros(6 * n + 3 * (n + 1))], [np.zeros(6 * n + 3 * (n + 1))]
+    unit_faces = []
+    if structure.formulation == 'face':
+        faces = np.zeros((structure.width, 6 * (n + 1)))
+        for k in range(n + 1):
+            rows = stance_faces[schedule.stance_of_step[k]]
+            faces[:len(rows), 6 * k:6 * k + 6] = rows
+            unit_faces.append(_normalize(rows))
+            upper = np.full(structure.width, np.inf)
+            upper[:len(rows)] = 0.0
+            lbg.append(np.full(structure.width, -np.inf))
+            ubg.append(upper)
+        parameters.append(faces.ravel(order='F'))
+    else:
+        slots = structure.width
+        maps = np.zeros((6, 6 * slots * (n + 1)))
+        faces = np.zeros((SURFACE_ROWS, 6 * slots * (n + 1)))
+        first_contact = 3 * num_state + 3 * n
+        for k in range(n + 1):
+            surfaces = stance_surfaces(sequence, schedule.stances[schedule.stance_of_step[k]])
+            for j in range(slots):
+                column = 6 * (slots * k + j)
+                index = first_contact + column
+                if j < len(surfaces):
+                    maps[:, column:column + 6] = compute_surface_to_world(surfaces[j])
+                    faces[:, column:column + 6] = _normalize(compute_surface_face(surfaces[j]))
+                else:
+                    lbx[index:index + 6] = ubx[index:index + 6] = 0.0
+            unit_faces.append(faces[:, 6 * slots * k:6 * slots * (k + 1)])
+        parameters += [maps.ravel(order='F'), faces.ravel(order='F')]
+        lbg += [np.zeros(6 * (n + 1)), np.full(SURFACE_ROWS * slots * (n + 1), -np.inf)]
+        ubg += [np.zeros(6 * (n + 1)), np.zeros(SURFACE_ROWS * slots * (n + 1))]
+    if structure.velocity_axis:
+        lbg.append(np.zeros(n + 1))
+        ubg.append(np.full(n + 1, np.inf))
+    x0 = np.zeros(structure.num_x)
+    fraction = np.linspace(0.0, 1.0, n + 1)[:, None]
+    guess = (1.0 - fraction) * start + fraction * np.asarray(sequence.goal)
+    guess[:, 2] = np.clip(guess[:, 2], floors + low, floors + high)
+    x0[:num_state] = guess.ravel()
+    first_torque = 2 * num_state + 3 * n
+    x0[first_torque:first_torque + num_state] = np.cross(guess, gravity / gravity_norm).ravel()
+    if structure.formulation == 'contact_wrench':
+        _fill_contact_guess(x0, structure, sequence, schedule, guess, gravity / gravity_norm)
+    return OcpData(p=np.concatenate([np.ravel(v) for v in parameters]), lbx=lbx, ubx=ubx,
+                   lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), x0=x0, floors=floors,
+                   unit_faces=unit_faces)
+
+
+def _fill_contact_guess(x0: np.ndarray, structure: OcpStructure, sequence: ContactSequence,
+                        schedule: StanceSchedule, guess: np.ndarray, gravity_unit: np.ndarray):
+    """Share the static weight equally among active contacts as the initial contact guess."""
+    n = schedule.num_steps
+    slots = structure.width
+    first_contact = 9 * (n + 1) + 3 * n
+    for k in range(n + 1):
+        surfaces = stance_surfaces(sequence, schedule.stances[schedule.stance_of_step[k]])
+        for j, surface in enumerate(surfaces[:slots]):
+            force_world = -gravity_unit / len(surfaces)
+            index = first_contact + 6 * (slots * k + j)
+            x0[index:index + 3] = surface.rotation.T @ force_world
+
+
+def _classify_failure(return_status: str) -> str:
+    """Map IPOPT's return status to one word."""
+    if 'Infeasible' in return_status:
+        return 'infeasible'
+    if 'Time' in return_status:
+        return 'time_limit'
+    if 'Iterations' in return_status:
+        return 'max_iterations'
+    return 'solver_error'
+
+
+def _locate_worst(structure: OcpStructure, data: OcpData, x: np.ndarray, g: np.ndarray,
+                  schedule: StanceSchedule) -> Dict:
+    """Return the worst-violated constraint family, step and stance of an iterate."""
+    worst = {'family': 'none', 'step': -1, 'stance': -1, 'violation': 0.0}
+    bound_violation = np.maximum(data.lbx - x, x - data.ubx)
+    index = int(np.argmax(bound_violation))
+    if bound_violation[index] > 0.0:
+        num_state = 3 * (schedule.num_steps + 1)
+        step = (index % num_state) // 3 if index < 2 * num_state else -1
+        boundary = step in (0, schedule.num_steps)
+        worst.update(family='boundary' if boundary else 'height', step=step,
+                     violation=float(bound_violation[index]))
+    row_violation = np.maximum(data.lbg - g, g - data.ubg)
+    offset = 0
+    for family, count in structure.families:
+        block = row_violation[offset:offset + count]
+        if count and block.max() > worst['violation']:
+            local = int(np.argmax(block))
+            per_step = count // (schedule.num_steps + (0 if family == 'dynamics' else 1))
+            step = local % schedule.num_steps if family == 'dynamics' else local // per_step
+            worst.update(family=family, step=int(step), violation=float(block[local]))
+        offset += count
+    if worst['step'] >= 0:
+        worst['stance'] = int(schedule.stance_of_step[min(worst['step'], schedule.num_steps)])
+    return worst
+
+
+def solve_ocp(structure: OcpStructure, data: OcpData, schedule: StanceSchedule,
+              settings: PlannerSettings, warm_start: Optional[Dict[str, np.ndarray]] = None
+              ) -> Tuple[Dict[str, np.ndarray], Dict]:
+    """
+    Run IPOPT on one instance and check its answer.
+
+    Parameters
+    ----------
+    structure : OcpStructure
+        The problem.
+    data : OcpData
+        Its numbers.
+    schedule : StanceSchedule
+        The stance schedule (for failure reports).
+    settings : PlannerSettings
+        For the accepted constraint violation.
+    warm_start : dict, optional
+        ``x``, ``lam_x``, ``lam_g`` of a previous solve of the same structure.
+
+    Returns
+    -------
+    tuple
+        The solution (``x``, ``g``, ``lam_x``, ``lam_g``) and CasADi's stats.
+
+    Raises
+    ------
+    OcpFailed
+        If IPOPT did not succeed or the iterate violates a constraint by more than
+        ``settings.constraint_tolerance``.
+
+    """
+    arguments = {'p': data.p, 'lbx': data.lbx, 'ubx': data.ubx, 'lbg': data.lbg,
+                 'ubg': data.ubg, 'x0': data.x0}
+    if warm_start is not None and len(warm_start['x']) == structure.num_x:
+        arguments['x0'] = warm_start['x']
+    try:
+        result = structure.solver(**arguments)
+    except RuntimeError as err:
+        raise OcpFailed(f'IPOPT raised: {err}', 'solver_error') from err
+    stats = dict(structure.solver.stats())
+    solution = {key: np.array(result[key]).ravel() for key in ('x', 'g', 'lam_x', 'lam_g')}
+    return_status = str(stats.get('return_status', ''))
+    worst = _locate_worst(structure, data, solution['x'], solution['g'], schedule)
+    if not stats.get('success', False):
+        status = _classify_failure(return_status)
+        raise OcpFailed(
+            f'IPOPT failed ({return_status}) after {stats.get("iter_count", 0)} iterations; '
+            f'worst constraint: {worst["family"]} at step {worst["step"]} '
+            f'(stance {worst["stance"]}), violation {worst["violation"]:.3g}',
+            status, return_status, stats, worst)
+    if worst['violation'] > settings.constraint_tolerance:
+        raise OcpFailed(
+            f'IPOPT reported {return_status} but {worst["family"]} is violated by '
+            f'{worst["violation"]:.3g} at step {worst["step"]}', 'not_verified',
+            return_status, stats, worst)
+    return solution, stats
+
+
+def compute_margins(structure: OcpStructure, data: OcpData, solution: Dict[str, np.ndarray],
+                    schedule: StanceSchedule, settings: PlannerSettings) -> np.ndarray:
+    """
+    Return the GIWC margin of each step, in body weights, shape (N + 1,).
+
+    ``'face'``: ``-max_i u_i . w_gi / (m |g|)`` over the stance's unit face rows, the
+    distance of the normalized wrench to the nearest face (``inf`` for a stance whose cone
+    is all of R^6). ``'contact_wrench'``: the smallest such margin over the active contacts'
+    own wrenches.
+    """
+    n = schedule.num_steps
+    x = solution['x']
+    num_state = 3 * (n + 1)
+    positions = x[:num_state].reshape(n + 1, 3)
+    accelerations = np.vstack([x[2 * num_state:2 * num_state + 3 * n].reshape(n, 3),
+                               np.zeros((1, 3))])
+    gravity = np.array(settings.gravity)
+    forces = (gravity - accelerations) / settings.gravity_norm
+    wrenches = np.hstack([forces, np.cross(positions, forces)])
+    margins = np.full(n + 1, np.inf)
+    if structure.formulation == 'face':
+        for k in range(n + 1):
+            if len(data.unit_faces[k]):
+                margins[k] = -np.max(data.unit_faces[k] @ wrenches[k])
+        return margins
+    slots = structure.width
+    first_contact = 3 * num_state + 3 * n
+    for k in range(n + 1):
+        count = len(schedule.stances[schedule.stance_of_step[k]])
+        for j in range(min(count, slots)):
+            index = first_contact + 6 * (slots * k + j)
+            rows = data.unit_faces[k][:, 6 * j:6 * j + 6]
+            margins[k] = min(margins[k], -np.max(rows @ x[index:index + 6]))
+    return margins
+
+
+def extract_trajectory(solution: Dict[str, np.ndarray], num_steps: int
+                       ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    Split a solution vector into positions, velocities and accelerations.
+
+    Returns
+    -------
+    tuple of np.ndarray
+        Each shape (N + 1, 3); the last acceleration is 0.
+
+    """
+    n = num_steps
+    x = solution['x']
+    num_state = 3 * (n + 1)
+    positions = x[:num_state].reshape(n + 1, 3)
+    velocities = x[num_state:2 * num_state].reshape(n + 1, 3)
+    accelerations = np.vstack([x[2 * num_state:2 * num_state + 3 * n].reshape(n, 3),
+                               np.zeros((1, 3))])
+    return positions, velocities, accelerations

@@ -1,0 +1,186 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The planner: contact sequence in, verified CoM plan out.
+
+:class:`Planner` ties the pieces together and keeps what is worth keeping between calls:
+the per-stance GIWC cache, one CasADi problem per shape, and the last solution of each
+shape for warm starts. It holds no ROS state, so the CLI, the benchmark and the node use it
+the same way.
+"""
+
+from collections import OrderedDict
+import time
+from typing import Dict, Optional
+
+import numpy as np
+
+from .checks import compute_height_band, find_static_com
+from .exceptions import ContactError, InfeasibleStanceError, OcpFailed
+from .giwc import GiwcCache
+from .ocp import (build_ocp_data, compute_default_start, compute_face_width, compute_margins,
+                  extract_trajectory, OcpStructure, Plan, solve_ocp)
+from .schedule import compute_stance_schedule, ContactSequence, stance_surfaces, StanceSchedule
+from .settings import DEFAULTS, PlannerSettings
+
+#: Problem structures kept (each holds a compiled IPOPT problem).
+STRUCTURE_CAPACITY = 8
+
+
+class Planner:
+    """
+    Plan CoM trajectories, reusing cones, problem structures and solutions across calls.
+
+    Parameters
+    ----------
+    settings : PlannerSettings
+        Planner parameters; replace with :meth:`set_settings`.
+
+    """
+
+    def __init__(self, settings: PlannerSettings = DEFAULTS):
+        self.settings = settings
+        self.cones = GiwcCache(arithmetic=settings.cone_arithmetic)
+        self._structures: 'OrderedDict[tuple, OcpStructure]' = OrderedDict()
+        self._warm: Dict[tuple, Dict[str, np.ndarray]] = {}
+
+    def set_settings(self, settings: PlannerSettings):
+        """Use new settings from the next plan on (solver options rebuild the problems)."""
+        if settings.cone_arithmetic != self.settings.cone_arithmetic:
+            self.cones = GiwcCache(arithmetic=settings.cone_arithmetic)
+        self._structures.clear()
+        self._warm.clear()
+        self.settings = settings
+
+    def compute_schedule(self, sequence: ContactSequence) -> StanceSchedule:
+        """Sample the sequence on the planner's time grid, enforcing the planner's limits."""
+        if len(sequence.phases) > self.settings.max_surfaces:
+            raise ContactError(f'{len(sequence.phases)} surfaces exceed the limit of '
+                               f'{self.settings.max_surfaces} (parameter max_surfaces)')
+        return compute_stance_schedule(sequence, self.settings.dt, self.settings.allow_flight,
+                                       self.settings.max_steps)
+
+    def check_static(self, sequence: ContactSequence, schedule: StanceSchedule):
+        """
+        Reject stances that cannot hold the robot statically anywhere in their height band.
+
+        Raises
+        ------
+        InfeasibleStanceError
+            Naming the first such stance, its time and its surfaces.
+
+        """
+        settings = self.settings
+        for index, stance in enumerate(schedule.stances):
+            surfaces = stance_surfaces(sequence, stance)
+            if not surfaces:
+                continue
+            z_min, z_max = compute_height_band(surfaces, settings.height_bounds)
+            if find_static_com(surfaces, settings.mass, settings.gravity, z_min, z_max) is None:
+                step = int(np.argmax(schedule.stance_of_step == index))
+                names = [s.name or f'surface {i}' for s, i in zip(surfaces, stance)]
+                raise InfeasibleStanceError(
+                    f'stance {index} (from t = {step * settings.dt:.2f} s, contacts {names}) '
+                    f'cannot hold the robot statically at any CoM height in '
+                    f'[{z_min:.2f}, {z_max:.2f}] m', index)
+
+    def _get_structure(self, num_steps: int, width: int) -> OcpStructure:
+        settings = self.settings
+        key = (num_steps, settings.formulation, width,
+               settings.positive_velocity_axis is not None)
+        structure = self._structures.get(key)
+        if structure is None:
+            structure = OcpStructure(num_steps, settings.formulation, width, key[3], settings)
+            self._structures[key] = structure
+            while len(self._structures) > STRUCTURE_CAPACITY:
+                old_key, _ = self._structures.popitem(last=False)
+                self._warm.pop(old_key, None)
+        else:
+            self._structures.move_to_end(key)
+        return structure
+
+    def plan(self, sequence: ContactSequence, start: Optional[np.ndarray] = None,
+             start_velocity: Optional[np.ndarray] = None, warm_start: bool = True) -> Plan:
+        """
+        Plan a CoM trajectory for a contact sequence.
+
+        Parameters
+        ----------
+        sequence : ContactSequence
+            The contacts and the goal.
+        start : np.ndarray, optional
+            Shape (3,), CoM start [m]; overrides ``sequence.start`` (for example the
+            robot's measured CoM).
+        start_velocity : np.ndarray, optional
+            Shape (3,), CoM start velocity [m/s]; zero by default.
+        warm_start : bool
+            Start IPOPT from the previous solution of the same shape (if the settings
+            allow it).
+
+        Returns
+        -------
+        Plan
+            The converged, checked trajectory.
+
+        Raises
+        ------
+        ContactError, InfeasibleStanceError, ConeError, OcpFailed
+            With a message saying what and where.
+
+        """
+        settings = self.settings
+        schedule = self.compute_schedule(sequence)
+        self.check_static(sequence, schedule)
+        if start is None:
+            start = sequence.start
+        if start is None:
+            start = compute_default_start(sequence, schedule, settings)
+        start = np.asarray(start, dtype=float)
+        start_velocity = np.zeros(3) if start_velocity is None \
+            else np.asarray(start_velocity, dtype=float)
+        cone_start = time.perf_counter()
+        stance_faces, methods = None, []
+        if settings.formulation == 'face':
+            cones = [self.cones.get(stance_surfaces(sequence, stance))
+                     for stance in schedule.stances]
+            stance_faces = [cone.faces for cone in cones]
+            methods = [cone.method for cone in cones]
+            width = compute_face_width([len(faces) for faces in stance_faces])
+        else:
+            width = max(len(stance) for stance in schedule.stances)
+        cone_time = time.perf_counter() - cone_start
+        build_start = time.perf_counter()
+        structure = self._get_structure(schedule.num_steps, width)
+        build_time = time.perf_counter() - build_start
+        data = build_ocp_data(structure, sequence, schedule, settings, start, start_velocity,
+                              stance_faces)
+        warm = self._warm.get(structure.key()) if warm_start and settings.warm_start else None
+        solve_start = time.perf_counter()
+        try:
+            solution, stats = solve_ocp(structure, data, schedule, settings, warm)
+        except OcpFailed:
+            raise
+        solve_time = time.perf_counter() - solve_start
+        self._warm[structure.key()] = solution
+        positions, velocities, accelerations = extract_trajectory(solution, schedule.num_steps)
+        margins = compute_margins(structure, data, solution, schedule, settings)
+        return Plan(times=schedule.times, positions=positions, velocities=velocities,
+                    accelerations=accelerations, stance_of_step=schedule.stance_of_step,
+                    num_contacts=schedule.num_contacts_at_step(), margins=margins,
+                    formulation=settings.formulation, status='ok',
+                    return_status=str(stats.get('return_status', '')),
+                    iterations=int(stats.get('iter_count', 0)), cone_time_s=cone_time,
+                    build_time_s=build_time, solve_time_s=solve_time,
+                    max_violation=0.0, cone_methods=methods, solution=solution)

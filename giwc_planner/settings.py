@@ -1,0 +1,161 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Planner settings: every tunable number of the planner, with units, defaults and checks.
+
+This is the one place where defaults live. The node declares its ROS parameters from
+:data:`DEFAULTS`, ``config/planner.yaml`` repeats them for users, and scenario files
+override a subset (:data:`SCENARIO_KEYS`).
+"""
+
+from dataclasses import asdict, dataclass, fields, replace
+import math
+from typing import Any, Dict, Optional, Tuple
+
+from .exceptions import ParameterError
+
+#: Constraint formulations of the optimal control problem.
+FORMULATIONS = ('face', 'contact_wrench')
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """
+    Parameters of the CoM planner.
+
+    Attributes
+    ----------
+    mass : float
+        Robot mass [kg] (seed Table 1: 50).
+    gravity : tuple of float
+        Gravity vector in the planning frame [m/s^2].
+    dt : float
+        Integration step of the explicit Euler double integrator [s].
+    height_bounds : tuple of float
+        CoM height band ``(low, high)`` [m] above the lowest active contact center.
+    nominal_height : float
+        Height [m] above the lowest initial contact of the default start.
+    formulation : str
+        ``'face'`` (``U_giwc w_gi <= 0``, seed eq. 11) or ``'contact_wrench'``
+        (per-contact wrenches in their closed-form cones; no double description).
+    positive_velocity_axis : tuple of float or None
+        If set, ``v . axis >= 0`` at every step (the seed's walking-direction constraint).
+    allow_flight : bool
+        Accept steps without contact.
+    cone_arithmetic : str
+        ``'auto'``, ``'float'`` or ``'exact'`` (see :func:`giwc_planner.giwc.compute_giwc`).
+    max_surfaces : int
+        Largest number of surfaces accepted in one sequence.
+    max_steps : int
+        Largest horizon accepted, in steps.
+    max_iter : int
+        IPOPT iteration limit.
+    max_wall_time : float
+        IPOPT wall-time limit per solve [s].
+    tol : float
+        IPOPT convergence tolerance.
+    constraint_tolerance : float
+        Largest constraint violation accepted in a returned plan (scaled units: body
+        weight for wrenches, m and m/s for states).
+    linear_solver : str
+        IPOPT linear solver (``'mumps'`` ships with CasADi's wheels).
+    warm_start : bool
+        Start IPOPT from the previous plan when the structure matches.
+
+    """
+
+    mass: float = 50.0
+    gravity: Tuple[float, float, float] = (0.0, 0.0, -9.81)
+    dt: float = 0.1
+    height_bounds: Tuple[float, float] = (0.4, 0.7)
+    nominal_height: float = 0.7
+    formulation: str = 'face'
+    positive_velocity_axis: Optional[Tuple[float, float, float]] = None
+    allow_flight: bool = False
+    cone_arithmetic: str = 'auto'
+    max_surfaces: int = 32
+    max_steps: int = 600
+    max_iter: int = 500
+    max_wall_time: float = 10.0
+    tol: float = 1e-6
+    constraint_tolerance: float = 1e-5
+    linear_solver: str = 'mumps'
+    warm_start: bool = True
+
+    def __post_init__(self):
+        """Check every field; raise :class:`ParameterError` naming the bad one."""
+        def positive(name):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+                raise ParameterError(f'{name} must be a finite number > 0, got {value!r}')
+        for name in ('mass', 'dt', 'nominal_height', 'max_wall_time', 'tol',
+                     'constraint_tolerance'):
+            positive(name)
+        for name in ('max_surfaces', 'max_steps', 'max_iter'):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+                raise ParameterError(f'{name} must be an integer >= 1, got {value!r}')
+        gravity = tuple(float(g) for g in self.gravity)
+        if len(gravity) != 3 or not all(math.isfinite(g) for g in gravity) \
+                or math.hypot(*gravity) == 0.0:
+            raise ParameterError(f'gravity must be 3 finite numbers, not all 0, got '
+                                 f'{self.gravity!r}')
+        object.__setattr__(self, 'gravity', gravity)
+        bounds = tuple(float(b) for b in self.height_bounds)
+        if len(bounds) != 2 or not all(math.isfinite(b) for b in bounds) \
+                or not bounds[0] < bounds[1]:
+            raise ParameterError(f'height_bounds must be (low, high) with low < high [m], got '
+                                 f'{self.height_bounds!r}')
+        object.__setattr__(self, 'height_bounds', bounds)
+        if self.formulation not in FORMULATIONS:
+            raise ParameterError(f'formulation must be one of {FORMULATIONS}, got '
+                                 f'{self.formulation!r}')
+        if self.cone_arithmetic not in ('auto', 'float', 'exact'):
+            raise ParameterError("cone_arithmetic must be 'auto', 'float' or 'exact', got "
+                                 f'{self.cone_arithmetic!r}')
+        axis = self.positive_velocity_axis
+        if axis is not None:
+            axis = tuple(float(a) for a in axis)
+            if len(axis) != 3 or not all(math.isfinite(a) for a in axis) \
+                    or math.hypot(*axis) == 0.0:
+                raise ParameterError(f'positive_velocity_axis must be null or 3 finite numbers,'
+                                     f' not all 0, got {self.positive_velocity_axis!r}')
+            object.__setattr__(self, 'positive_velocity_axis', axis)
+
+    @property
+    def gravity_norm(self) -> float:
+        """Return ``|g|`` [m/s^2]."""
+        return math.sqrt(sum(g * g for g in self.gravity))
+
+    def with_overrides(self, overrides: Dict[str, Any]) -> 'PlannerSettings':
+        """Return a copy with some fields replaced; unknown names raise ParameterError."""
+        known = {f.name for f in fields(self)}
+        unknown = sorted(set(overrides) - known)
+        if unknown:
+            raise ParameterError(f'unknown planner parameter(s) {unknown}; known: {sorted(known)}')
+        values = dict(overrides)
+        for key in ('gravity', 'height_bounds', 'positive_velocity_axis'):
+            if key in values and values[key] is not None:
+                values[key] = tuple(values[key])
+        return replace(self, **values)
+
+    def to_dict(self) -> Dict[str, Any]:
+        """Return the settings as plain Python values (tuples as lists)."""
+        return {key: list(value) if isinstance(value, tuple) else value
+                for key, value in asdict(self).items()}
+
+
+#: Default settings.
+DEFAULTS = PlannerSettings()

@@ -1,0 +1,43 @@
+# Machine-readable layout of the giwc_planner contact-sequence encoding, version 1.
+# Human-readable definition: msg_defs/ContactSequence.md. test/test_encoding.py checks this
+# file against the constants of giwc_planner/encoding.py and the tables of the .md file.
+format: giwc_planner/contact_sequence
+version: 1
+magic: 1195988803          # ASCII 'GIWC' read as a big-endian integer
+topics:
+  poses: contact_sequence            # geometry_msgs/PoseArray
+  dims: contact_sequence/dims        # std_msgs/Float64MultiArray
+header_size: 15                      # = layout.data_offset
+header_slots:
+  - {index: 0, name: magic, unit: '-', integer: true}
+  - {index: 1, name: version, unit: '-', integer: true}
+  - {index: 2, name: header_size, unit: '-', integer: true}
+  - {index: 3, name: field_count, unit: '-', integer: true}
+  - {index: 4, name: stamp_sec, unit: s, integer: true}
+  - {index: 5, name: stamp_nanosec, unit: ns, integer: true}
+  - {index: 6, name: surface_count, unit: '-', integer: true}
+  - {index: 7, name: goal_x, unit: m, integer: false}
+  - {index: 8, name: goal_y, unit: m, integer: false}
+  - {index: 9, name: goal_z, unit: m, integer: false}
+  - {index: 10, name: has_start, unit: '-', integer: true}
+  - {index: 11, name: start_x, unit: m, integer: false}
+  - {index: 12, name: start_y, unit: m, integer: false}
+  - {index: 13, name: start_z, unit: m, integer: false}
+  - {index: 14, name: friction_model, unit: '-', integer: true}
+dims:
+  - {index: 0, label: surfaces, size: n, stride: n*F}
+  - {index: 1, label: 'length,width,mu,t_on,t_off', size: F, stride: F}
+surface_fields:
+  - {name: length, unit: m}
+  - {name: width, unit: m}
+  - {name: mu, unit: '-'}
+  - {name: t_on, unit: s}
+  - {name: t_off, unit: s}
+friction_models: {outer: 0, inner: 1}
+limits:
+  max_surfaces_default: 64
+  max_stamp_sec: 2147483647
+  quaternion_norm_tolerance: 0.001
+pairer_defaults:
+  timeout_s: 2.0
+  capacity: 8
