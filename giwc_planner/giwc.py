@@ -28,8 +28,9 @@ How the face form is obtained, recorded in :attr:`Giwc.method`:
 - ``'float'``: cddlib double description in floating point on a well-conditioned copy of the
   span (wrenches taken about the stance centroid, torques divided by the stance radius,
   generators of unit norm), then **verified both ways**: every generator satisfies every
-  face, and every extreme ray of the faces (recomputed by cddlib from the faces) is a
-  non-negative combination of the generators (NNLS residual).
+  face, and the faces' cone has no extreme ray outside the generators' cone (by the vertex
+  walk of :mod:`giwc_planner.cone_check`, or by recomputing the rays with cddlib and
+  checking each by NNLS).
 - ``'snapped'``: when float conversion fails on surfaces whose orientations differ by less
   than :data:`SNAP_ANGLE` (nearly coplanar stances, where float double description is known
   to fail), each such surface is replaced by a slightly smaller one (reduced friction and
@@ -54,17 +55,22 @@ from typing import Dict, Optional, Sequence, Tuple
 import numpy as np
 from scipy.optimize import nnls
 
+from .cone_check import compute_vertex_residual
 from .contact import compute_skew, ContactSurface
 from .double_description import (compute_face_from_span, compute_integer_generators,
                                  compute_span_from_face, normalize_rows,
                                  remove_duplicate_rows)
 from .exceptions import ConeError
-from .wrench_cone import compute_surface_face, compute_surface_span, compute_surface_to_world
+from .wrench_cone import (compute_surface_face, compute_surface_span, compute_surface_to_world,
+                          compute_wrench_transform)
 
 #: Largest ``u @ v`` allowed for unit face rows and unit generators (float path).
 FACE_TOLERANCE = 1e-9
-#: Largest relative NNLS residual of a face-form extreme ray against the generators.
+#: Largest relative distance of a face-form extreme ray to the generators' cone. Float
+#: double description can drop sliver faces that enlarge the cone by about this much.
 RAY_TOLERANCE = 1e-6
+#: Face forms with more rows than this are certified by the vertex walk first.
+WALK_MIN_ROWS = 150
 #: Largest ``u @ v`` allowed after exact conversion of rounded generators.
 EXACT_FACE_TOLERANCE = 1e-6
 #: Surfaces whose orientations differ by less than this [rad] may be snapped together.
@@ -175,6 +181,21 @@ def _compute_face_residual(faces: np.ndarray, generators: np.ndarray) -> float:
 
 
 def _compute_ray_residual(faces: np.ndarray, generators: np.ndarray) -> float:
+    """
+    Return how far the cone of ``faces`` reaches outside the cone of ``generators``.
+
+    Large face forms are certified by the vertex walk of :mod:`giwc_planner.cone_check`
+    (a few small solves per generator). Small ones, and any the walk cannot certify, are
+    converted back to rays by cddlib and each ray is checked by NNLS.
+    """
+    if faces.size and len(faces) > WALK_MIN_ROWS:
+        residual = compute_vertex_residual(faces, generators)
+        if residual <= RAY_TOLERANCE:
+            return residual
+    return _compute_nnls_ray_residual(faces, generators)
+
+
+def _compute_nnls_ray_residual(faces: np.ndarray, generators: np.ndarray) -> float:
     """Return the worst relative NNLS residual of the faces' extreme rays on the generators."""
     if faces.size == 0:
         # No face: the cone claims to be all of R^n; check +-e_i are in the span.
@@ -371,17 +392,90 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
                 face_residual, float('nan'), time.perf_counter() - start, '; '.join(notes))
 
 
+def compute_canonical_stance(surfaces: Sequence[ContactSurface],
+                             decimals: int = 9) -> Tuple[tuple, ContactSurface, list]:
+    """
+    Express a stance relative to one of its surfaces, chosen so the result is canonical.
+
+    Two stances that differ by a rigid motion (every double support of a regular walk)
+    get the same key, so their GIWC is computed once and moved.
+
+    Parameters
+    ----------
+    surfaces : sequence of ContactSurface
+        The stance.
+    decimals : int
+        Rounding of relative poses in the key [m, -].
+
+    Returns
+    -------
+    tuple
+        The key, the reference surface, and the surfaces in the reference frame (sorted
+        by key).
+
+    """
+    best = None
+    for reference in surfaces:
+        rotation_t = reference.rotation.T
+        local = [ContactSurface(center=rotation_t @ (s.center - reference.center),
+                                rotation=rotation_t @ s.rotation, length=s.length,
+                                width=s.width, mu=s.mu, friction_model=s.friction_model,
+                                name=s.name) for s in surfaces]
+        keyed = sorted(((s.key(decimals), i) for i, s in enumerate(local)))
+        key = tuple(k for k, _ in keyed)
+        if best is None or key < best[0]:
+            best = (key, reference, [local[i] for _, i in keyed])
+    return best
+
+
+def transform_giwc(cone: Giwc, rotation: np.ndarray, position: np.ndarray,
+                   surfaces: Sequence[ContactSurface]) -> Giwc:
+    """
+    Move a GIWC computed in a local frame to the world frame, re-checking its faces.
+
+    Parameters
+    ----------
+    cone : Giwc
+        Cone of the stance expressed in the local frame (``rotation``, ``position``).
+    rotation, position : np.ndarray
+        Local-to-world rotation (3, 3) and local origin in the world [m] (3,).
+    surfaces : sequence of ContactSurface
+        The world-frame stance, to re-check the moved faces against its own generators.
+
+    Returns
+    -------
+    Giwc
+        The world-frame cone; same method and provenance, plus the re-check residual.
+
+    Raises
+    ------
+    ConeError
+        If the moved faces are violated by a world-frame generator.
+
+    """
+    start = time.perf_counter()
+    local_to_world = compute_wrench_transform(rotation, position)
+    faces = normalize_rows(cone.faces @ np.linalg.inv(local_to_world)).reshape(-1, 6)
+    span = -compute_stance_span(surfaces)
+    residual = _compute_face_residual(faces, normalize_rows(span.T).T)
+    if residual > max(FACE_TOLERANCE, EXACT_FACE_TOLERANCE if cone.method == 'exact' else 0):
+        raise ConeError(f'moved GIWC violated by a generator by {residual:.3g}')
+    return Giwc(faces, span, cone.method, cone.rows_raw, max(cone.face_residual, residual),
+                cone.ray_residual, cone.time_s + time.perf_counter() - start, cone.notes)
+
+
 class GiwcCache:
     """
-    Bounded least-recently-used cache of stance GIWCs, keyed by surface geometry.
+    Bounded least-recently-used cache of stance GIWCs.
 
-    A stance whose surfaces did not change (same :meth:`ContactSurface.key`, in any order)
-    is never recomputed.
+    Two levels: the exact stance (same :meth:`ContactSurface.key` in any order) returns the
+    same :class:`Giwc` object; a stance equal to a cached one up to a rigid motion reuses
+    its cone, moved by :func:`transform_giwc`, so no double description runs again.
 
     Parameters
     ----------
     capacity : int
-        Maximum number of stances kept.
+        Maximum number of stances kept at each level.
     arithmetic : str
         Passed to :func:`compute_giwc`.
 
@@ -391,22 +485,36 @@ class GiwcCache:
         self.capacity = int(capacity)
         self.arithmetic = arithmetic
         self._entries: 'OrderedDict[tuple, Giwc]' = OrderedDict()
+        self._relative: 'OrderedDict[tuple, Giwc]' = OrderedDict()
         self.hits = 0
+        self.relative_hits = 0
         self.misses = 0
 
+    @staticmethod
+    def _remember(entries: OrderedDict, key: tuple, cone: Giwc, capacity: int):
+        entries[key] = cone
+        while len(entries) > capacity:
+            entries.popitem(last=False)
+
     def get(self, surfaces: Sequence[ContactSurface]) -> Giwc:
-        """Return the GIWC of ``surfaces``, computing it only on a cache miss."""
+        """Return the GIWC of ``surfaces``, computing a double description only if new."""
         key = tuple(sorted(surface.key() for surface in surfaces))
         cone = self._entries.get(key)
         if cone is not None:
             self._entries.move_to_end(key)
             self.hits += 1
             return cone
-        self.misses += 1
-        cone = compute_giwc(surfaces, self.arithmetic)
-        self._entries[key] = cone
-        while len(self._entries) > self.capacity:
-            self._entries.popitem(last=False)
+        relative_key, reference, local = compute_canonical_stance(surfaces)
+        local_cone = self._relative.get(relative_key)
+        if local_cone is None:
+            self.misses += 1
+            local_cone = compute_giwc(local, self.arithmetic)
+            self._remember(self._relative, relative_key, local_cone, self.capacity)
+        else:
+            self._relative.move_to_end(relative_key)
+            self.relative_hits += 1
+        cone = transform_giwc(local_cone, reference.rotation, reference.center, surfaces)
+        self._remember(self._entries, key, cone, self.capacity)
         return cone
 
     def __len__(self) -> int:
@@ -414,8 +522,9 @@ class GiwcCache:
         return len(self._entries)
 
     def stats(self) -> Dict[str, int]:
-        """Return hits, misses and size."""
-        return {'hits': self.hits, 'misses': self.misses, 'size': len(self)}
+        """Return hits (exact and up to a rigid motion), misses and size."""
+        return {'hits': self.hits, 'relative_hits': self.relative_hits,
+                'misses': self.misses, 'size': len(self)}
 
 
 def find_cached(cache: Optional[GiwcCache], surfaces: Sequence[ContactSurface]) -> Giwc:

@@ -47,12 +47,16 @@ import numpy as np
 from .exceptions import OcpFailed
 from .schedule import ContactSequence, stance_surfaces, StanceSchedule
 from .settings import PlannerSettings
-from .wrench_cone import compute_surface_face, compute_surface_to_world
+from .wrench_cone import compute_surface_face, compute_surface_span, compute_surface_to_world
 
 #: Face rows are padded to a multiple of this, so similar stances share one solver.
 ROW_PADDING = 32
 #: Rows of the closed-form face form of one rectangle.
 SURFACE_ROWS = 16
+#: Generators of one rectangle's span form (4 corners x 4 pyramid edges).
+SURFACE_GENERATORS = 16
+#: Decision variables per contact slot and step, by formulation.
+CONTACT_VARIABLES = {'face': 0, 'contact_wrench': 6, 'span': SURFACE_GENERATORS}
 
 
 @dataclass(frozen=True, eq=False)
@@ -156,6 +160,43 @@ def compute_default_start(sequence: ContactSequence, schedule: StanceSchedule,
     return np.array([centers[:, 0].mean(), centers[:, 1].mean(), floor + height])
 
 
+def _block_diagonal_parameter(name: str, blocks: int, rows: int, cols: int):
+    """
+    Return a sparse block-diagonal MX of ``blocks`` dense ``rows x cols`` blocks.
+
+    Its nonzeros, in CasADi's column-major order, are the returned symbol: block by block,
+    each block column-major (``np.ravel(order='F')``).
+    """
+    row_index, col_index = [], []
+    for block in range(blocks):
+        for col in range(cols):
+            row_index += range(block * rows, (block + 1) * rows)
+            col_index += [block * cols + col] * rows
+    sparsity = ca.Sparsity.triplet(blocks * rows, blocks * cols, row_index, col_index)
+    values = ca.MX.sym(name, sparsity.nnz())
+    return ca.MX(sparsity, values), values
+
+
+def _block_parameter(name: str, steps: int, slots: int, cols: int):
+    """
+    Return a sparse MX mapping per-slot contact variables to per-step wrenches.
+
+    Shape ``(6 steps, cols slots steps)``: block ``(k, slots k + j)`` is the dense
+    ``6 x cols`` map of slot ``j`` at step ``k``; nonzeros ordered as
+    ``blocks.ravel(order='F')`` for a ``(6, cols slots steps)`` array of the blocks side by
+    side.
+    """
+    row_index, col_index = [], []
+    for step in range(steps):
+        for slot in range(slots):
+            for col in range(cols):
+                row_index += range(6 * step, 6 * step + 6)
+                col_index += [cols * (slots * step + slot) + col] * 6
+    sparsity = ca.Sparsity.triplet(6 * steps, cols * slots * steps, row_index, col_index)
+    values = ca.MX.sym(name, sparsity.nnz())
+    return ca.MX(sparsity, values), values
+
+
 class OcpStructure:
     """
     One CasADi/IPOPT problem for a fixed shape, reusable across sequences.
@@ -183,23 +224,28 @@ class OcpStructure:
         self.width = width
         self.velocity_axis = velocity_axis
         n = num_steps
-        positions = ca.SX.sym('p', 3, n + 1)
-        velocities = ca.SX.sym('v', 3, n + 1)
-        accelerations = ca.SX.sym('u', 3, n)
-        # Torque of the gravito-inertial wrench, a variable so that the only nonlinear
-        # constraint is tau = p x f (3 bilinear rows per step) and the cone rows are linear.
-        torques = ca.SX.sym('tau', 3, n + 1)
-        decision = [ca.vec(positions), ca.vec(velocities), ca.vec(accelerations),
-                    ca.vec(torques)]
-        gravity_unit = ca.SX.sym('g_hat', 3)  # g / |g| [-]
-        axis = ca.SX.sym('axis', 3)
-        dt = ca.SX.sym('dt', 1)  # [s]
-        inverse_gravity = ca.SX.sym('inv_g', 1)  # 1 / |g| [s^2/m]
+        slots = 0 if formulation == 'face' else width
+        per_slot = CONTACT_VARIABLES[formulation]
+        # Decision vector: p (3, N+1), v (3, N+1), u (3, N), tau (3, N+1), then the contact
+        # wrenches (6 per slot per step) of the 'contact_wrench' formulation. tau is a
+        # variable so that the only nonlinear rows are tau = p x f (3 per step) and every
+        # cone row is linear, with its coefficients in one sparse parameter matrix.
+        sizes = [3 * (n + 1), 3 * (n + 1), 3 * n, 3 * (n + 1), per_slot * slots * (n + 1)]
+        x = ca.MX.sym('x', sum(sizes))
+        parts = ca.vertsplit(x, list(np.cumsum([0] + sizes)))
+        positions = ca.reshape(parts[0], 3, n + 1)  # [m]
+        velocities = ca.reshape(parts[1], 3, n + 1)  # [m/s]
+        accelerations = ca.reshape(parts[2], 3, n)  # [m/s^2]
+        torques = ca.reshape(parts[3], 3, n + 1)  # body weight x [m]
+        gravity_unit = ca.MX.sym('g_hat', 3)  # g / |g| [-]
+        axis = ca.MX.sym('axis', 3)
+        dt = ca.MX.sym('dt', 1)  # [s]
+        inverse_gravity = ca.MX.sym('inv_g', 1)  # 1 / |g| [s^2/m]
         parameters = [gravity_unit, axis, dt, inverse_gravity]
         # Gravito-inertial wrench in body weights: f = (g - u) / |g|, tau = p x f; u_N = 0.
-        inputs = ca.horzcat(accelerations, ca.SX.zeros(3, 1))
+        inputs = ca.horzcat(accelerations, ca.MX.zeros(3, 1))
         forces = ca.repmat(gravity_unit, 1, n + 1) - inputs * inverse_gravity
-        wrenches = ca.vertcat(forces, torques)  # (6, N + 1), body weights [-, m]
+        wrenches = ca.vec(ca.vertcat(forces, torques))  # (6 (N + 1),), step by step
         constraints = [
             ca.vec(positions[:, 1:] - positions[:, :-1] - dt * velocities[:, :-1]),
             ca.vec(velocities[:, 1:] - velocities[:, :-1] - dt * accelerations),
@@ -207,33 +253,26 @@ class OcpStructure:
         ]
         self.families = [('dynamics', 6 * n), ('wrench', 3 * (n + 1))]
         if formulation == 'face':
-            faces = ca.SX.sym('U', width, 6 * (n + 1))
-            parameters.append(ca.vec(faces))
-            rows = [ca.mtimes(faces[:, 6 * k:6 * k + 6], wrenches[:, k]) for k in range(n + 1)]
-            constraints.append(ca.vertcat(*rows))
+            faces, values = _block_diagonal_parameter('U', n + 1, width, 6)
+            parameters.append(values)
+            constraints.append(ca.mtimes(faces, wrenches))
             self.families.append(('giwc', width * (n + 1)))
+        elif formulation == 'span':
+            spans, span_values = _block_parameter('V', n + 1, slots, per_slot)
+            parameters.append(span_values)
+            constraints.append(wrenches + ca.mtimes(spans, parts[4]))
+            self.families.append(('balance', 6 * (n + 1)))
         else:
-            slots = width
-            contact = ca.SX.sym('w', 6 * slots, n + 1)  # body weights, surface frames
-            decision.append(ca.vec(contact))
-            maps = ca.SX.sym('A', 6, 6 * slots * (n + 1))
-            faces = ca.SX.sym('U', SURFACE_ROWS, 6 * slots * (n + 1))
-            parameters += [ca.vec(maps), ca.vec(faces)]
-            balance, cone_rows = [], []
-            for k in range(n + 1):
-                total = wrenches[:, k]
-                for j in range(slots):
-                    column = 6 * (slots * k + j)
-                    local = contact[6 * j:6 * j + 6, k]
-                    total = total + ca.mtimes(maps[:, column:column + 6], local)
-                    cone_rows.append(ca.mtimes(faces[:, column:column + 6], local))
-                balance.append(total)
-            constraints += [ca.vertcat(*balance), ca.vertcat(*cone_rows)]
+            maps, map_values = _block_parameter('A', n + 1, slots, 6)
+            faces, face_values = _block_diagonal_parameter('U', slots * (n + 1), SURFACE_ROWS,
+                                                           6)
+            parameters += [map_values, face_values]
+            contact = parts[4]  # body weights, surface frames, step by step then slot
+            constraints += [wrenches + ca.mtimes(maps, contact), ca.mtimes(faces, contact)]
             self.families += [('balance', 6 * (n + 1)), ('giwc', SURFACE_ROWS * slots * (n + 1))]
         if velocity_axis:
             constraints.append(ca.mtimes(axis.T, velocities).T)
             self.families.append(('velocity_axis', n + 1))
-        x = ca.vertcat(*decision)
         g = ca.vertcat(*constraints)
         p = ca.vertcat(*parameters)
         cost = ca.sumsqr(accelerations) * dt  # [m^2/s^3]
@@ -242,7 +281,7 @@ class OcpStructure:
             'ipopt.max_iter': settings.max_iter, 'ipopt.tol': settings.tol,
             'ipopt.max_wall_time': settings.max_wall_time,
             'ipopt.linear_solver': settings.linear_solver,
-            'ipopt.mu_strategy': 'adaptive',
+            'ipopt.mu_strategy': 'monotone',
         }
         self.solver = ca.nlpsol('com_ocp', 'ipopt', {'x': x, 'p': p, 'f': cost, 'g': g},
                                 options)
@@ -267,7 +306,11 @@ class OcpData:
     floors : np.ndarray
         Shape (N + 1,), ``z_floor`` per step [m].
     unit_faces : list of np.ndarray
-        Per step, the unit face rows used for margins, shape (m_k, 6).
+        Per step, the unit face rows used for margins: shape (m_k, 6) for ``'face'``,
+        (16, 6 slots) closed-form rows of each contact otherwise.
+    local_spans : list of list of np.ndarray
+        Per step and active contact, the map from its variables to its wrench at the
+        surface center (identity for ``'contact_wrench'``, the span for ``'span'``).
 
     """
 
@@ -279,6 +322,7 @@ class OcpData:
     x0: np.ndarray
     floors: np.ndarray
     unit_faces: list
+    local_spans: list
 
 
 def compute_face_width(row_counts: Sequence[int]) -> int:
@@ -338,7 +382,7 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
     lbx[num_state:num_state + 3] = ubx[num_state:num_state + 3] = start_velocity
     lbx[2 * num_state - 3:2 * num_state] = ubx[2 * num_state - 3:2 * num_state] = 0.0
     lbg, ubg = [np.zeros(6 * n + 3 * (n + 1))], [np.zeros(6 * n + 3 * (n + 1))]
-    unit_faces = []
+    unit_faces, local_spans = [], []
     if structure.formulation == 'face':
         faces = np.zeros((structure.width, 6 * (n + 1)))
         for k in range(n + 1):
@@ -351,24 +395,8 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
             ubg.append(upper)
         parameters.append(faces.ravel(order='F'))
     else:
-        slots = structure.width
-        maps = np.zeros((6, 6 * slots * (n + 1)))
-        faces = np.zeros((SURFACE_ROWS, 6 * slots * (n + 1)))
-        first_contact = 3 * num_state + 3 * n
-        for k in range(n + 1):
-            surfaces = stance_surfaces(sequence, schedule.stances[schedule.stance_of_step[k]])
-            for j in range(slots):
-                column = 6 * (slots * k + j)
-                index = first_contact + column
-                if j < len(surfaces):
-                    maps[:, column:column + 6] = compute_surface_to_world(surfaces[j])
-                    faces[:, column:column + 6] = _normalize(compute_surface_face(surfaces[j]))
-                else:
-                    lbx[index:index + 6] = ubx[index:index + 6] = 0.0
-            unit_faces.append(faces[:, 6 * slots * k:6 * slots * (k + 1)])
-        parameters += [maps.ravel(order='F'), faces.ravel(order='F')]
-        lbg += [np.zeros(6 * (n + 1)), np.full(SURFACE_ROWS * slots * (n + 1), -np.inf)]
-        ubg += [np.zeros(6 * (n + 1)), np.zeros(SURFACE_ROWS * slots * (n + 1))]
+        _fill_contact_data(structure, sequence, schedule, parameters, lbx, ubx, lbg, ubg,
+                           unit_faces, local_spans)
     if structure.velocity_axis:
         lbg.append(np.zeros(n + 1))
         ubg.append(np.full(n + 1, np.inf))
@@ -379,25 +407,76 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
     x0[:num_state] = guess.ravel()
     first_torque = 2 * num_state + 3 * n
     x0[first_torque:first_torque + num_state] = np.cross(guess, gravity / gravity_norm).ravel()
-    if structure.formulation == 'contact_wrench':
-        _fill_contact_guess(x0, structure, sequence, schedule, guess, gravity / gravity_norm)
+    if structure.formulation != 'face':
+        _fill_contact_guess(x0, structure, sequence, schedule, gravity / gravity_norm)
     return OcpData(p=np.concatenate([np.ravel(v) for v in parameters]), lbx=lbx, ubx=ubx,
                    lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), x0=x0, floors=floors,
-                   unit_faces=unit_faces)
+                   unit_faces=unit_faces, local_spans=local_spans)
+
+
+def _first_contact_index(num_steps: int) -> int:
+    """Return the index of the first contact variable in the decision vector."""
+    return 9 * (num_steps + 1) + 3 * num_steps
+
+
+def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
+                       schedule: StanceSchedule, parameters: list, lbx: np.ndarray,
+                       ubx: np.ndarray, lbg: list, ubg: list, unit_faces: list,
+                       local_spans: list):
+    """Fill parameters and bounds of the per-contact formulations (in place)."""
+    n = schedule.num_steps
+    slots = structure.width
+    per_slot = CONTACT_VARIABLES[structure.formulation]
+    blocks = np.zeros((6, per_slot * slots * (n + 1)))
+    faces = np.zeros((SURFACE_ROWS, 6 * slots * (n + 1)))
+    first_contact = _first_contact_index(n)
+    for k in range(n + 1):
+        surfaces = stance_surfaces(sequence, schedule.stances[schedule.stance_of_step[k]])
+        spans = []
+        for j in range(slots):
+            column = per_slot * (slots * k + j)
+            index = first_contact + column
+            if j >= len(surfaces):
+                lbx[index:index + per_slot] = ubx[index:index + per_slot] = 0.0
+                continue
+            to_world = compute_surface_to_world(surfaces[j])
+            face = _normalize(compute_surface_face(surfaces[j]))
+            faces[:, 6 * (slots * k + j):6 * (slots * k + j + 1)] = face
+            if structure.formulation == 'span':
+                span = compute_surface_span(surfaces[j])
+                blocks[:, column:column + per_slot] = to_world @ span
+                lbx[index:index + per_slot] = 0.0  # generator weights lambda >= 0
+                spans.append(span)
+            else:
+                blocks[:, column:column + per_slot] = to_world
+                spans.append(np.eye(6))
+        unit_faces.append(faces[:, 6 * slots * k:6 * slots * (k + 1)])
+        local_spans.append(spans)
+    parameters.append(blocks.ravel(order='F'))
+    lbg.append(np.zeros(6 * (n + 1)))
+    ubg.append(np.zeros(6 * (n + 1)))
+    if structure.formulation == 'contact_wrench':
+        parameters.append(faces.ravel(order='F'))
+        lbg.append(np.full(SURFACE_ROWS * slots * (n + 1), -np.inf))
+        ubg.append(np.zeros(SURFACE_ROWS * slots * (n + 1)))
 
 
 def _fill_contact_guess(x0: np.ndarray, structure: OcpStructure, sequence: ContactSequence,
-                        schedule: StanceSchedule, guess: np.ndarray, gravity_unit: np.ndarray):
+                        schedule: StanceSchedule, gravity_unit: np.ndarray):
     """Share the static weight equally among active contacts as the initial contact guess."""
     n = schedule.num_steps
     slots = structure.width
-    first_contact = 9 * (n + 1) + 3 * n
+    per_slot = CONTACT_VARIABLES[structure.formulation]
+    first_contact = _first_contact_index(n)
     for k in range(n + 1):
         surfaces = stance_surfaces(sequence, schedule.stances[schedule.stance_of_step[k]])
         for j, surface in enumerate(surfaces[:slots]):
-            force_world = -gravity_unit / len(surfaces)
-            index = first_contact + 6 * (slots * k + j)
-            x0[index:index + 3] = surface.rotation.T @ force_world
+            force_local = surface.rotation.T @ (-gravity_unit / len(surfaces))
+            index = first_contact + per_slot * (slots * k + j)
+            if structure.formulation == 'span':
+                x0[index:index + per_slot] = max(force_local[2], 1e-3) / per_slot
+            else:
+                x0[index:index + 3] = force_local
 
 
 def _classify_failure(return_status: str) -> str:
@@ -522,13 +601,14 @@ def compute_margins(structure: OcpStructure, data: OcpData, solution: Dict[str, 
                 margins[k] = -np.max(data.unit_faces[k] @ wrenches[k])
         return margins
     slots = structure.width
-    first_contact = 3 * num_state + 3 * n
+    per_slot = CONTACT_VARIABLES[structure.formulation]
+    first_contact = _first_contact_index(n)
     for k in range(n + 1):
-        count = len(schedule.stances[schedule.stance_of_step[k]])
-        for j in range(min(count, slots)):
-            index = first_contact + 6 * (slots * k + j)
+        for j, span in enumerate(data.local_spans[k]):
+            index = first_contact + per_slot * (slots * k + j)
+            local = span @ x[index:index + per_slot]  # wrench at the surface center
             rows = data.unit_faces[k][:, 6 * j:6 * j + 6]
-            margins[k] = min(margins[k], -np.max(rows @ x[index:index + 6]))
+            margins[k] = min(margins[k], -np.max(rows @ local))
     return margins
 
 

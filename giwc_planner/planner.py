@@ -28,7 +28,7 @@ from typing import Dict, Optional
 import numpy as np
 
 from .checks import compute_height_band, find_static_com
-from .exceptions import ContactError, InfeasibleStanceError, OcpFailed
+from .exceptions import ContactError, InfeasibleStanceError
 from .giwc import GiwcCache
 from .ocp import (build_ocp_data, compute_default_start, compute_face_width, compute_margins,
                   extract_trajectory, OcpStructure, Plan, solve_ocp)
@@ -37,6 +37,8 @@ from .settings import DEFAULTS, PlannerSettings
 
 #: Problem structures kept (each holds a compiled IPOPT problem).
 STRUCTURE_CAPACITY = 8
+#: Stances whose static feasibility is remembered.
+STATIC_CAPACITY = 1024
 
 
 class Planner:
@@ -55,6 +57,7 @@ class Planner:
         self.cones = GiwcCache(arithmetic=settings.cone_arithmetic)
         self._structures: 'OrderedDict[tuple, OcpStructure]' = OrderedDict()
         self._warm: Dict[tuple, Dict[str, np.ndarray]] = {}
+        self._static: 'OrderedDict[tuple, bool]' = OrderedDict()
 
     def set_settings(self, settings: PlannerSettings):
         """Use new settings from the next plan on (solver options rebuild the problems)."""
@@ -62,6 +65,7 @@ class Planner:
             self.cones = GiwcCache(arithmetic=settings.cone_arithmetic)
         self._structures.clear()
         self._warm.clear()
+        self._static.clear()
         self.settings = settings
 
     def compute_schedule(self, sequence: ContactSequence) -> StanceSchedule:
@@ -88,13 +92,28 @@ class Planner:
             if not surfaces:
                 continue
             z_min, z_max = compute_height_band(surfaces, settings.height_bounds)
-            if find_static_com(surfaces, settings.mass, settings.gravity, z_min, z_max) is None:
+            if not self._is_statically_feasible(surfaces, z_min, z_max):
                 step = int(np.argmax(schedule.stance_of_step == index))
                 names = [s.name or f'surface {i}' for s, i in zip(surfaces, stance)]
                 raise InfeasibleStanceError(
                     f'stance {index} (from t = {step * settings.dt:.2f} s, contacts {names}) '
                     f'cannot hold the robot statically at any CoM height in '
                     f'[{z_min:.2f}, {z_max:.2f}] m', index)
+
+    def _is_statically_feasible(self, surfaces, z_min: float, z_max: float) -> bool:
+        """Run (or recall) the static-equilibrium LP; the answer is translation invariant."""
+        centroid = np.mean([s.center for s in surfaces], axis=0)
+        key = tuple(sorted((tuple(np.round(s.center - centroid, 9)),) + s.key()[1:]
+                           for s in surfaces)) + (round(z_min - centroid[2], 9),
+                                                  round(z_max - centroid[2], 9))
+        feasible = self._static.get(key)
+        if feasible is None:
+            feasible = find_static_com(surfaces, self.settings.mass, self.settings.gravity,
+                                       z_min, z_max) is not None
+            self._static[key] = feasible
+            while len(self._static) > STATIC_CAPACITY:
+                self._static.popitem(last=False)
+        return feasible
 
     def _get_structure(self, num_steps: int, width: int) -> OcpStructure:
         settings = self.settings
@@ -168,10 +187,7 @@ class Planner:
                               stance_faces)
         warm = self._warm.get(structure.key()) if warm_start and settings.warm_start else None
         solve_start = time.perf_counter()
-        try:
-            solution, stats = solve_ocp(structure, data, schedule, settings, warm)
-        except OcpFailed:
-            raise
+        solution, stats = solve_ocp(structure, data, schedule, settings, warm)
         solve_time = time.perf_counter() - solve_start
         self._warm[structure.key()] = solution
         positions, velocities, accelerations = extract_trajectory(solution, schedule.num_steps)

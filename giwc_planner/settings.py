@@ -27,7 +27,7 @@ from typing import Any, Dict, Optional, Tuple
 from .exceptions import ParameterError
 
 #: Constraint formulations of the optimal control problem.
-FORMULATIONS = ('face', 'contact_wrench')
+FORMULATIONS = ('face', 'contact_wrench', 'span')
 
 
 @dataclass(frozen=True)
@@ -48,8 +48,10 @@ class PlannerSettings:
     nominal_height : float
         Height [m] above the lowest initial contact of the default start.
     formulation : str
-        ``'face'`` (``U_giwc w_gi <= 0``, seed eq. 11) or ``'contact_wrench'``
-        (per-contact wrenches in their closed-form cones; no double description).
+        ``'face'`` (``U_giwc w_gi <= 0``, seed eq. 11), ``'contact_wrench'``
+        (per-contact wrenches in their closed-form cones) or ``'span'`` (non-negative
+        weights on every corner's friction-pyramid edges); the last two need no double
+        description.
     positive_velocity_axis : tuple of float or None
         If set, ``v . axis >= 0`` at every step (the seed's walking-direction constraint).
     allow_flight : bool
