@@ -97,3 +97,23 @@ class OcpFailed(GiwcPlannerError):
         self.return_status = return_status
         self.stats = stats or {}
         self.worst = worst or {}
+
+
+def failure_status(error: BaseException) -> str:
+    """
+    Return the one-word status naming a failure, for ``planner_status`` and the CLI.
+
+    ``OcpFailed`` and ``InfeasibleStanceError`` carry their own word (``'infeasible'``,
+    ``'time_limit'``, ``'static_infeasible'``, ...); other errors map to the class.
+    """
+    if isinstance(error, OcpFailed):
+        return error.status
+    if isinstance(error, InfeasibleStanceError):
+        return error.reason
+    words = [(EncodingError, 'bad_input'), (ScenarioError, 'scenario_error'),
+             (ParameterError, 'parameter_error'), (ContactError, 'contact_error'),
+             (ConeError, 'cone_error')]
+    for cls, word in words:
+        if isinstance(error, cls):
+            return word
+    return 'internal_error'

@@ -24,6 +24,8 @@ from dataclasses import asdict, dataclass, fields, replace
 import math
 from typing import Any, Dict, Optional, Tuple
 
+import yaml
+
 from .exceptions import ParameterError
 
 #: Constraint formulations of the optimal control problem.
@@ -161,3 +163,42 @@ class PlannerSettings:
 
 #: Default settings.
 DEFAULTS = PlannerSettings()
+
+
+def load_parameters_file(path: str) -> Dict[str, Any]:
+    """
+    Read the ``ros__parameters`` of a ROS 2 parameters file (``config/planner.yaml``).
+
+    The first node entry (for example ``planner_node`` or ``/**``) is used.
+
+    Raises
+    ------
+    ParameterError
+        If the file cannot be read or has no ``ros__parameters``.
+
+    """
+    try:
+        with open(path, encoding='utf-8') as stream:
+            document = yaml.safe_load(stream)
+    except (OSError, yaml.YAMLError) as err:
+        raise ParameterError(f'cannot read parameters file {path}: {err}') from err
+    if isinstance(document, dict):
+        for entry in document.values():
+            if isinstance(entry, dict) and isinstance(entry.get('ros__parameters'), dict):
+                return dict(entry['ros__parameters'])
+    raise ParameterError(f'{path}: no "<node>: ros__parameters:" mapping found')
+
+
+def settings_from_parameters(parameters: Dict[str, Any],
+                             base: PlannerSettings = None) -> PlannerSettings:
+    """
+    Build settings from flat parameters, ignoring names that are not planner settings.
+
+    ``positive_velocity_axis`` may be given as an empty list for "none" (ROS parameters
+    cannot be null).
+    """
+    known = {f.name for f in fields(PlannerSettings)}
+    values = {key: value for key, value in parameters.items() if key in known}
+    if values.get('positive_velocity_axis') in ([], ()):
+        values['positive_velocity_axis'] = None
+    return (base or DEFAULTS).with_overrides(values)

@@ -1,0 +1,32 @@
+# Parameters of planner_node (ros2 run giwc_planner planner_node --ros-args --params-file
+# config/planner.yaml). Every value here is also the built-in default; see
+# giwc_planner/settings.py for units and ranges. giwc-plan reads the same file (--params).
+planner_node:
+  ros__parameters:
+    # Robot and physics
+    mass: 50.0                      # [kg] (seed Table 1)
+    gravity: [0.0, 0.0, -9.81]      # [m/s^2], planning frame
+    # Problem
+    dt: 0.1                         # [s] explicit Euler step
+    height_bounds: [0.4, 0.7]       # [m] CoM height band above the lowest active contact
+    nominal_height: 0.7             # [m] default start height above the lowest contact
+    formulation: face               # face | contact_wrench | span
+    positive_velocity_axis: []      # [] for none, or [x, y, z]: v . axis >= 0
+    allow_flight: false
+    cone_arithmetic: auto           # auto | float | exact
+    # Limits: one hostile message cannot take the CPU or memory hostage
+    max_surfaces: 32
+    max_steps: 600
+    # IPOPT
+    max_iter: 500
+    max_wall_time: 10.0             # [s] per solve
+    tol: 1.0e-6
+    constraint_tolerance: 1.0e-5
+    linear_solver: mumps
+    warm_start: true
+    # Node only
+    frame_id: world                 # planning frame: incoming PoseArrays must use it
+    record: true                    # record every run to MCAP
+    record_dir: giwc_recordings     # [path] bag directories are created here
+    pairing_timeout: 2.0            # [s] an unpaired poses/dims half expires after this
+    com_state_timeout: 0.5          # [s] com_state older than this is ignored
