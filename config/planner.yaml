@@ -11,7 +11,7 @@ planner_node:
     height_bounds: [0.4, 0.7]       # [m] CoM height band above the lowest active contact
     nominal_height: 0.7             # [m] default start height above the lowest contact
     formulation: face               # face | contact_wrench | span
-    positive_velocity_axis: []      # [] for none, or [x, y, z]: v . axis >= 0
+    positive_velocity_axis: [0.0, 0.0, 0.0]  # zero: none; else v . axis >= 0 every step
     allow_flight: false
     cone_arithmetic: auto           # auto | float | exact
     # Limits: one hostile message cannot take the CPU or memory hostage
@@ -30,3 +30,12 @@ planner_node:
     record_dir: giwc_recordings     # [path] bag directories are created here
     pairing_timeout: 2.0            # [s] an unpaired poses/dims half expires after this
     com_state_timeout: 0.5          # [s] com_state older than this is ignored
+    # Topic names (relative: they follow the node namespace; remapping works as well)
+    topics:
+      contact_sequence: contact_sequence
+      contact_sequence_dims: contact_sequence/dims
+      com_state: com_state
+      com_path: com_path
+      com_trajectory: com_trajectory
+      contact_markers: contact_markers
+      planner_status: planner_status

@@ -194,11 +194,12 @@ def settings_from_parameters(parameters: Dict[str, Any],
     """
     Build settings from flat parameters, ignoring names that are not planner settings.
 
-    ``positive_velocity_axis`` may be given as an empty list for "none" (ROS parameters
-    cannot be null).
+    ``positive_velocity_axis`` may be given as an empty list or ``[0, 0, 0]`` for "none"
+    (ROS parameters cannot be null).
     """
     known = {f.name for f in fields(PlannerSettings)}
     values = {key: value for key, value in parameters.items() if key in known}
-    if values.get('positive_velocity_axis') in ([], ()):
+    axis = values.get('positive_velocity_axis')
+    if axis is not None and (len(axis) == 0 or not any(float(a) for a in axis)):
         values['positive_velocity_axis'] = None
     return (base or DEFAULTS).with_overrides(values)
