@@ -74,9 +74,11 @@ WALK_MIN_ROWS = 150
 #: Largest ``u @ v`` allowed after exact conversion of rounded generators.
 EXACT_FACE_TOLERANCE = 1e-6
 #: Surfaces whose orientations differ by less than this [rad] may be snapped together.
-SNAP_ANGLE = 0.02
+SNAP_ANGLE = 5e-3
 #: Largest ``u @ g`` of a snapped surface's generator against its original cone.
 SNAP_TOLERANCE = 1e-12
+#: Shrink attempts (each 1.5 times the previous) before snapping gives up.
+SNAP_ATTEMPTS = 12
 #: Smallest relative shrink of a snapped surface: a shrink of 1e-8 would leave edges
 #: nearly (not exactly) aligned, the degenerate case float arithmetic fails on.
 SNAP_MIN_SHRINK = 2e-3
@@ -277,10 +279,12 @@ def snap_surfaces(surfaces: Sequence[ContactSurface],
             if angle == 0.0 or angle >= max_angle:
                 continue
             radius = float(np.hypot(surface.half_length, surface.half_width))
-            shrink = max(SNAP_MIN_SHRINK,
-                         2.0 * angle * (1.0 + surface.pyramid_mu ** 2) / surface.pyramid_mu
-                         + 2.0 * angle * radius / min(surface.half_length, surface.half_width))
-            for _ in range(8):
+            # First guess: a quarter of a first-order bound on how far friction edges and
+            # corners move; the certificate decides, doubling the shrink until it holds.
+            bound = 2.0 * angle * (1.0 + surface.pyramid_mu ** 2) / surface.pyramid_mu \
+                + 2.0 * angle * radius / min(surface.half_length, surface.half_width)
+            shrink = max(SNAP_MIN_SHRINK, 0.25 * bound)
+            for _ in range(SNAP_ATTEMPTS):
                 if shrink >= 1.0:
                     break
                 candidate = ContactSurface(
@@ -294,7 +298,7 @@ def snap_surfaces(surfaces: Sequence[ContactSurface],
                     notes.append(f'surface {index} snapped by {angle:.2e} rad, shrunk by '
                                  f'{shrink:.2e} (certificate {certificate:.1e})')
                     break
-                shrink *= 2.0
+                shrink *= 1.5
             else:
                 raise ConeError(f'surface {index}: no certified snap for angle {angle:.3g} rad')
             break
@@ -349,7 +353,8 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
     if arithmetic not in ('auto', 'float', 'exact'):
         raise ConeError(f"arithmetic must be 'auto', 'float' or 'exact', got {arithmetic!r}")
     span_world = -compute_stance_span(surfaces)
-    if len(surfaces) == 1 and arithmetic == 'auto':
+    if len(surfaces) == 1:
+        # The closed form is exact whatever the arithmetic asked for.
         surface = surfaces[0]
         # U_surf w_s <= 0 with w_s = A^-1 w_c = -A^-1 w_gi.
         inverse = np.linalg.inv(compute_surface_to_world(surface))
@@ -359,23 +364,25 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
                     time.perf_counter() - start)
     notes = []
     if arithmetic in ('auto', 'float'):
-        attempts = [('float', surfaces, '')]
-        if arithmetic == 'auto':
-            attempts.append(('snapped', None, ''))
-        for method, candidate, _ in attempts:
-            try:
-                if candidate is None:
-                    candidate, snapped = snap_surfaces(surfaces)
-                    if not snapped:
-                        continue
-                    notes.append(snapped)
-                faces, rows_raw, face_residual, ray_residual = _convert_float(candidate)
-                return Giwc(faces, span_world, method, rows_raw, face_residual, ray_residual,
-                            time.perf_counter() - start, '; '.join(notes))
-            except ConeError as err:
-                notes.append(f'{method} conversion failed: {err}')
+        try:
+            faces, rows_raw, face_residual, ray_residual = _convert_float(surfaces)
+            return Giwc(faces, span_world, 'float', rows_raw, face_residual, ray_residual,
+                        time.perf_counter() - start)
+        except ConeError as err:
+            notes.append(f'float conversion failed: {err}')
         if arithmetic == 'float':
             raise ConeError(f'{len(surfaces)}-contact stance: {"; ".join(notes)}')
+        try:
+            snapped, snap_notes = snap_surfaces(surfaces)
+            if snap_notes:
+                notes.append(snap_notes)
+                faces, rows_raw, face_residual, ray_residual = _convert_float(snapped)
+                # The cone is the snapped stance's (a certified subset): report its span.
+                return Giwc(faces, -compute_stance_span(snapped), 'snapped', rows_raw,
+                            face_residual, ray_residual, time.perf_counter() - start,
+                            '; '.join(notes))
+        except ConeError as err:
+            notes.append(f'snapped conversion failed: {err}')
     centroid, radius = _compute_conditioning(surfaces)
     conditioned = compute_stance_span(surfaces, centroid)
     conditioned[3:] /= radius

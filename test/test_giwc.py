@@ -303,9 +303,28 @@ def test_cone_inside_implies_realizable(name, arithmetic):
 @pytest.mark.parametrize('name', list(STANCES))
 def test_realizable_implies_cone_inside(name, arithmetic):
     """Every wrench realizable by vertex forces (LP) is accepted by the cone, off the band."""
-    stats = compare_with_lp(name, _require_cone(name, arithmetic))
+    cone = _require_cone(name, arithmetic)
+    stats = compare_with_lp(name, cone)
     assert stats['classified'] >= 0.8 * stats['samples']
-    assert len(stats['missed']) == 0, _describe(name, stats, stats['missed'])
+    missed = stats['missed']
+    if cone.method == 'snapped':
+        # A snapped cone is, by design, the cone of a certified smaller stance (its span):
+        # it may miss wrenches of the original stance, but none of its own span.
+        _, wrenches, _ = labelled_samples(name)
+        span = cone.span / np.linalg.norm(cone.span, axis=0)
+        missed = [i for i in missed
+                  if nnls(span, -wrenches[i] / np.linalg.norm(wrenches[i]))[1] <= 1e-7]
+    assert len(missed) == 0, _describe(name, stats, missed)
+
+
+def test_snapped_cones_lose_little():
+    """Snapped cones (tiny orientation gaps) reject realizable wrenches only by < 0.02."""
+    snapped = [name for name in STANCES if name.startswith('delta')
+               and _require_cone(name, 'auto').method == 'snapped']
+    assert 'delta1e-06_h0' in snapped
+    for name in snapped:
+        stats = compare_with_lp(name, _require_cone(name, 'auto'))
+        assert np.all(stats['values'][stats['missed']] < 0.02), name
 
 
 @pytest.mark.parametrize('name', list(STANCES))
@@ -327,7 +346,7 @@ def test_float_arithmetic_is_verified_or_raises(name):
     if isinstance(cone, ConeError):
         assert 'float' in str(cone)
         return
-    assert cone.method == 'float'
+    assert cone.method == ('closed_form' if name in SINGLE else 'float')
     stats = compare_with_lp(name, cone)
     assert len(stats['unsafe']) == 0, _describe(name, stats, stats['unsafe'])
     assert len(stats['missed']) == 0, _describe(name, stats, stats['missed'])
@@ -354,13 +373,15 @@ def test_returned_cone_has_small_residual(name, arithmetic):
 @pytest.mark.parametrize('arithmetic', ['auto', 'float', 'exact'])
 @pytest.mark.parametrize('name', list(STANCES))
 def test_faces_hold_on_vertex_force_generators(name, arithmetic):
-    """Every unit vertex-force generator of checks.py, negated into w_gi, satisfies U <= 1e-6."""
+    """Every unit vertex-force generator (of the snapped stance if snapped) satisfies U."""
     cone = cone_of(name, arithmetic)
     if isinstance(cone, ConeError):
         assert arithmetic == 'float', f'{arithmetic!r} must not raise: {cone}'
         return
     span = -compute_wrench_generators(STANCES[name]())
-    span /= np.linalg.norm(span, axis=0)
+    if cone.method == 'snapped':
+        span = cone.span  # the certified smaller stance the cone describes
+    span = span / np.linalg.norm(span, axis=0)
     if cone.num_rows:
         assert np.max(cone.faces @ span) <= 1e-6, f'method {cone.method}: {cone.notes}'
 
@@ -370,11 +391,12 @@ def test_method_is_recorded_and_sensible(name):
     """Auto picks closed_form for one contact; any other method is verified and explained."""
     cone = _require_cone(name, 'auto')
     exact = _require_cone(name, 'exact')
-    assert exact.method == 'exact' and math.isnan(exact.ray_residual)
     assert cone.time_s > 0.0 and exact.time_s > 0.0
     if name in SINGLE:
-        assert cone.method == 'closed_form' and cone.ray_residual == 0.0
+        # The closed form is exact: no double description for any arithmetic.
+        assert cone.method == exact.method == 'closed_form' and cone.ray_residual == 0.0
         return
+    assert exact.method == 'exact' and math.isnan(exact.ray_residual)
     assert cone.method in ('float', 'snapped', 'exact')
     if cone.method == 'float':
         assert cone.notes == ''
