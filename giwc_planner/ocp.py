@@ -55,6 +55,13 @@ ROW_PADDING = 32
 SURFACE_ROWS = 16
 #: Generators of one rectangle's span form (4 corners x 4 pyramid edges).
 SURFACE_GENERATORS = 16
+#: IPOPT options of warm-started solves: keep the given point and multipliers close to
+#: where they are instead of pushing them into the interior.
+WARM_START_OPTIONS = {
+    'ipopt.warm_start_init_point': 'yes', 'ipopt.mu_init': 1e-5,
+    'ipopt.warm_start_bound_push': 1e-6, 'ipopt.warm_start_slack_bound_push': 1e-6,
+    'ipopt.warm_start_mult_bound_push': 1e-6,
+}
 #: Decision variables per contact slot and step, by formulation.
 CONTACT_VARIABLES = {'face': 0, 'contact_wrench': 6, 'span': SURFACE_GENERATORS}
 
@@ -276,18 +283,27 @@ class OcpStructure:
         g = ca.vertcat(*constraints)
         p = ca.vertcat(*parameters)
         cost = ca.sumsqr(accelerations) * dt  # [m^2/s^3]
-        options = {
+        self._nlp = {'x': x, 'p': p, 'f': cost, 'g': g}
+        self._options = {
             'ipopt.print_level': 0, 'print_time': False, 'ipopt.sb': 'yes',
             'ipopt.max_iter': settings.max_iter, 'ipopt.tol': settings.tol,
             'ipopt.max_wall_time': settings.max_wall_time,
             'ipopt.linear_solver': settings.linear_solver,
             'ipopt.mu_strategy': 'monotone',
         }
-        self.solver = ca.nlpsol('com_ocp', 'ipopt', {'x': x, 'p': p, 'f': cost, 'g': g},
-                                options)
+        self.solver = ca.nlpsol('com_ocp', 'ipopt', self._nlp, self._options)
+        self._warm_solver = None
         self.num_x = x.shape[0]
         self.num_g = g.shape[0]
         self.build_time_s = time.perf_counter() - start
+
+    @property
+    def warm_solver(self):
+        """Return the IPOPT instance that starts from given primal and dual values (lazy)."""
+        if self._warm_solver is None:
+            options = dict(self._options, **WARM_START_OPTIONS)
+            self._warm_solver = ca.nlpsol('com_ocp_warm', 'ipopt', self._nlp, options)
+        return self._warm_solver
 
     def key(self) -> Tuple:
         """Return the shape key under which this structure is cached."""
@@ -550,13 +566,16 @@ def solve_ocp(structure: OcpStructure, data: OcpData, schedule: StanceSchedule,
     """
     arguments = {'p': data.p, 'lbx': data.lbx, 'ubx': data.ubx, 'lbg': data.lbg,
                  'ubg': data.ubg, 'x0': data.x0}
+    solver = structure.solver
     if warm_start is not None and len(warm_start['x']) == structure.num_x:
-        arguments['x0'] = warm_start['x']
+        arguments.update(x0=warm_start['x'], lam_x0=warm_start['lam_x'],
+                         lam_g0=warm_start['lam_g'])
+        solver = structure.warm_solver
     try:
-        result = structure.solver(**arguments)
+        result = solver(**arguments)
     except RuntimeError as err:
         raise OcpFailed(f'IPOPT raised: {err}', 'solver_error') from err
-    stats = dict(structure.solver.stats())
+    stats = dict(solver.stats())
     solution = {key: np.array(result[key]).ravel() for key in ('x', 'g', 'lam_x', 'lam_g')}
     return_status = str(stats.get('return_status', ''))
     worst = _locate_worst(structure, data, solution['x'], solution['g'], schedule)

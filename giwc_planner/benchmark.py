@@ -1,0 +1,740 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``giwc-bench``: time the planner on every scenario against the seed-faithful baseline.
+
+For each scenario and formulation: ``--repeats`` **cold** plans (a new
+:class:`~giwc_planner.planner.Planner` each: cones, problem build and solve all included)
+and as many **warm** replans (same planner, same sequence: structure reused, warm start);
+the seed-faithful :func:`~giwc_planner.baseline.solve_baseline` runs ``--baseline-repeats``
+times. Medians are reported with the time split, IPOPT iterations and correctness (IPOPT
+succeeded, the independent LP check passed, goal and final-velocity errors < 1e-6).
+``--latency`` also measures message-in to ``com_path``-out latency through
+``planner_node``. Usage::
+
+    giwc-bench [--scenarios a,b] [--formulations face,span] [--repeats N]
+               [--baseline-repeats N] [--out PATH] [--latency]
+"""
+
+import argparse
+import datetime
+from importlib import metadata
+import json
+import math
+import os
+import platform
+import random
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Dict, List, Optional
+
+import casadi as ca
+import numpy as np
+
+from .baseline import solve_baseline
+from .checks import check_trajectory, REALIZABILITY_TOLERANCE
+from .exceptions import failure_status, GiwcPlannerError
+from .planner import Planner
+from .scenarios import list_scenarios, load_scenario
+from .settings import DEFAULTS, FORMULATIONS
+
+#: Seed Table 2: mean solver time over 30 runs on an i7-7700HQ [s].
+SEED_TIMES = {
+    'flat_straight': 2.4328, 'flat_sinusoidal': 20.2367, 'oblique': 8.3200,
+    'sinusoidal_ground': 13.0002, 'stairs': 1.6921, 'wall_climb': 1.3671, 'box': 3.9502,
+}
+#: Median cold end-to-end target for every seed scenario [s].
+COLD_TARGET_S = 0.15
+#: Stretch targets [s].
+STRETCH_TARGETS_S = {'flat_straight': 0.05}
+#: Required baseline / ours ratio of cold medians.
+SPEEDUP_TARGET = 10.0
+#: Largest accepted goal position [m] and final velocity [m/s] error.
+GOAL_TOLERANCE = 1e-6
+#: Shift of the shifted geometric mean [s].
+GEOMEAN_SHIFT_S = 0.01
+#: Latency overhead target (latency - node plan time) [s].
+LATENCY_OVERHEAD_TARGET_S = 0.03
+#: Name of the baseline in rows.
+BASELINE = 'baseline'
+#: Planning frame of the latency messages (the node's default ``frame_id``).
+FRAME_ID = 'world'
+PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DEFAULT_OUT = os.path.join('benchmarks', 'results', 'planner.json')
+
+
+def read_cpu_model() -> str:
+    """Return the CPU model name from /proc/cpuinfo, or platform.processor()."""
+    try:
+        with open('/proc/cpuinfo', encoding='utf-8') as cpuinfo:
+            for line in cpuinfo:
+                if line.startswith('model name'):
+                    return line.split(':', 1)[1].strip()
+    except OSError as err:
+        return f'unknown ({err})'
+    return platform.processor() or 'unknown'
+
+
+_IPOPT_PROBE = (
+    'import casadi as ca\n'
+    'x = ca.MX.sym("x")\n'
+    'solver = ca.nlpsol("probe", "ipopt", {"x": x, "f": (x - 1) ** 2},\n'
+    '                   {"ipopt.print_level": 5, "print_time": False})\n'
+    'solver(x0=0)\n'
+)
+
+
+def read_ipopt_info() -> Dict[str, str]:
+    """
+    Return IPOPT's version and linear solver, as IPOPT itself prints them.
+
+    A tiny problem is solved at ``print_level`` 5 in a subprocess, whose output holds
+    ``Ipopt version X, running with linear solver Y``.
+    """
+    try:
+        probe = subprocess.run([sys.executable, '-c', _IPOPT_PROBE], capture_output=True,
+                               text=True, timeout=60, check=False)
+    except (OSError, subprocess.TimeoutExpired) as err:
+        return {'version': 'unknown', 'linear_solver': 'unknown', 'error': str(err)}
+    match = re.search(r'Ipopt version ([^,\s]+), running with linear solver ([^\n]+?)\.?\n',
+                      probe.stdout + probe.stderr)
+    if match is None:
+        return {'version': 'unknown', 'linear_solver': 'unknown',
+                'error': f'no version line in the probe output (exit {probe.returncode})'}
+    return {'version': match.group(1), 'linear_solver': match.group(2)}
+
+
+def build_header(args: argparse.Namespace) -> Dict[str, object]:
+    """Return the report header: date, machine, versions, options and targets."""
+    return {
+        'date': datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds'),
+        'cpu': read_cpu_model(),
+        'cpu_count': os.cpu_count(),
+        'python': platform.python_version(),
+        'numpy': np.__version__,
+        'casadi': ca.__version__,
+        'scipy': metadata.version('scipy'),
+        'pycddlib': metadata.version('pycddlib'),
+        'ipopt': read_ipopt_info(),
+        'planner_settings': DEFAULTS.to_dict(),
+        'planner_ipopt_options': {'print_level': 0, 'max_iter': DEFAULTS.max_iter,
+                                  'tol': DEFAULTS.tol, 'max_wall_time': DEFAULTS.max_wall_time,
+                                  'linear_solver': DEFAULTS.linear_solver,
+                                  'mu_strategy': 'monotone'},
+        'baseline_ipopt_options': {'print_level': 0, 'note': 'all other options IPOPT defaults'},
+        'repeats': args.repeats,
+        'baseline_repeats': args.baseline_repeats,
+        'correctness': {'lp_tolerance': REALIZABILITY_TOLERANCE,
+                        'goal_tolerance_m': GOAL_TOLERANCE,
+                        'final_velocity_tolerance_m_s': GOAL_TOLERANCE},
+        'targets': {'cold_median_s': COLD_TARGET_S, 'stretch_cold_median_s': STRETCH_TARGETS_S,
+                    'speedup_vs_baseline': SPEEDUP_TARGET,
+                    'latency_overhead_s': LATENCY_OVERHEAD_TARGET_S},
+        'seed_table2_s': SEED_TIMES,
+        'geomean_shift_s': GEOMEAN_SHIFT_S,
+        'timer': 'time.perf_counter',
+    }
+
+
+def verify(sequence, schedule, positions, velocities, accelerations, settings
+           ) -> Dict[str, object]:
+    """
+    Check a trajectory independently of the solver that produced it.
+
+    Parameters
+    ----------
+    sequence : ContactSequence
+        The planned sequence.
+    schedule : StanceSchedule
+        Its stance schedule.
+    positions, velocities : np.ndarray
+        Shape (N + 1, 3) [m], [m/s].
+    accelerations : np.ndarray
+        Shape (N, 3) [m/s^2].
+    settings : PlannerSettings
+        Mass and gravity.
+
+    Returns
+    -------
+    dict
+        ``lp_max_residual``, ``lp_worst_step``, ``goal_error_m``,
+        ``final_velocity_error_m_s`` and ``verified`` (all three checks passed).
+
+    """
+    check = check_trajectory(sequence, schedule, positions, accelerations, settings.mass,
+                             settings.gravity)
+    goal_error = float(np.max(np.abs(positions[-1] - np.asarray(sequence.goal))))
+    velocity_error = float(np.max(np.abs(velocities[-1])))
+    return {'lp_max_residual': check.max_residual, 'lp_worst_step': check.worst_step,
+            'goal_error_m': goal_error, 'final_velocity_error_m_s': velocity_error,
+            'verified': bool(check.passed and goal_error < GOAL_TOLERANCE
+                             and velocity_error < GOAL_TOLERANCE)}
+
+
+def _run_plan(planner: Planner, sequence, build_s: float = 0.0) -> Dict[str, object]:
+    """Time one ``planner.plan`` call and check its result; failures keep their reason."""
+    start = time.perf_counter()
+    try:
+        plan = planner.plan(sequence)
+    except GiwcPlannerError as err:
+        return {'total_s': build_s + time.perf_counter() - start, 'success': False,
+                'correct': False, 'status': failure_status(err),
+                'error': f'{type(err).__name__}: {err}'}
+    total = build_s + time.perf_counter() - start
+    checks = verify(sequence, planner.compute_schedule(sequence), plan.positions,
+                    plan.velocities, plan.accelerations[:-1], planner.settings)
+    return dict({'total_s': total, 'cone_s': plan.cone_time_s, 'build_s': plan.build_time_s,
+                 'solve_s': plan.solve_time_s, 'iterations': plan.iterations,
+                 'return_status': plan.return_status, 'success': True, 'status': 'ok',
+                 'correct': checks['verified']}, **checks)
+
+
+def run_ours(sequence, settings, repeats: int) -> Dict[str, List[Dict[str, object]]]:
+    """
+    Run ``repeats`` cold plans, then ``repeats`` warm replans on the last planner.
+
+    Returns
+    -------
+    dict
+        ``cold`` and ``warm``: lists of per-run records (see :func:`_run_plan`).
+
+    """
+    cold, planner = [], None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        planner = Planner(settings)
+        cold.append(_run_plan(planner, sequence, time.perf_counter() - start))
+    warm = [_run_plan(planner, sequence) for _ in range(repeats)]
+    return {'cold': cold, 'warm': warm}
+
+
+def run_baseline(sequence, settings, repeats: int) -> List[Dict[str, object]]:
+    """Run the seed-faithful baseline ``repeats`` times; return per-run records."""
+    runs = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        try:
+            result = solve_baseline(sequence, settings)
+        except GiwcPlannerError as err:
+            runs.append({'total_s': time.perf_counter() - start, 'success': False,
+                         'correct': False, 'status': failure_status(err),
+                         'error': f'{type(err).__name__}: {err}'})
+            continue
+        record = {'total_s': time.perf_counter() - start, 'cone_s': result['cone_time_s'],
+                  'build_s': result['build_time_s'], 'solve_s': result['solve_time_s'],
+                  'iterations': result['iterations'],
+                  'return_status': result['return_status'], 'success': result['success'],
+                  'status': 'ok' if result['success'] else 'solver_failed'}
+        if result['message']:
+            record['error'] = result['message']
+        record.update(verify(sequence, result['schedule'], result['positions'],
+                             result['velocities'], result['accelerations'], settings))
+        record['correct'] = bool(result['success'] and record['verified'])
+        runs.append(record)
+    return runs
+
+
+def summarize(runs: List[Dict[str, object]]) -> Dict[str, object]:
+    """
+    Return the medians of a list of runs, and whether every run was correct.
+
+    Returns
+    -------
+    dict
+        ``median_s`` (end to end), ``cone_s``, ``build_s``, ``solve_s`` and ``iterations``
+        medians over the successful runs, ``runs``, ``correct_runs``, ``correct`` and the
+        distinct failure reasons in ``errors``.
+
+    """
+    if not runs:
+        return {'runs': 0, 'correct_runs': 0, 'correct': False, 'median_s': None}
+    ok = [run for run in runs if run['success']]
+    summary = {'runs': len(runs), 'correct_runs': sum(bool(run['correct']) for run in runs),
+               'median_s': float(np.median([run['total_s'] for run in runs])),
+               'min_s': float(np.min([run['total_s'] for run in runs]))}
+    for key in ('cone_s', 'build_s', 'solve_s', 'iterations'):
+        summary[key] = float(np.median([run[key] for run in ok])) if ok else None
+    summary['correct'] = summary['correct_runs'] == len(runs)
+    summary['max_lp_residual'] = max((run.get('lp_max_residual', math.nan) for run in ok),
+                                     default=None)
+    errors = sorted({str(run['error']) for run in runs if 'error' in run})
+    if errors:
+        summary['errors'] = errors
+    return summary
+
+
+def judge(row: Dict[str, object], baseline_median: Optional[float]) -> Dict[str, str]:
+    """Return the PASS / MISS / '-' verdicts of one row of ours."""
+    cold = row['cold']['median_s']
+    verdicts = {'cold_target': '-', 'stretch': '-', 'speedup': '-'}
+    if row['scenario'] in SEED_TIMES:
+        verdicts['cold_target'] = 'PASS' if row['cold']['correct'] and cold < COLD_TARGET_S \
+            else 'MISS'
+    stretch = STRETCH_TARGETS_S.get(row['scenario'])
+    if stretch is not None:
+        verdicts['stretch'] = 'PASS' if row['cold']['correct'] and cold < stretch else 'MISS'
+    if baseline_median is not None:
+        verdicts['speedup'] = 'PASS' if row['cold']['correct'] \
+            and baseline_median / cold >= SPEEDUP_TARGET else 'MISS'
+    return verdicts
+
+
+def shifted_geometric_mean(times: List[float], shift: float = GEOMEAN_SHIFT_S) -> float:
+    """Return ``exp(mean(log(t + shift))) - shift`` [s]."""
+    return float(math.exp(np.mean([math.log(t + shift) for t in times])) - shift)
+
+
+def _ms(value: Optional[float]) -> str:
+    return '-' if value is None else f'{1e3 * value:.1f}'
+
+
+def format_table(rows: List[Dict[str, object]]) -> str:
+    """Return the offline results as a fixed-width text table."""
+    lines = [f'{"scenario":19s} {"formulation":14s} {"N":>4s} {"cold ms":>8s} '
+             f'{"warm ms":>8s} {"cone/build/solve ms (cold)":>26s} {"it c/w":>7s} '
+             f'{"correct":>7s} {"base/ours":>9s} {"seed s":>7s} {"<150ms":>6s} '
+             f'{"stretch":>7s} {">=10x":>5s}']
+    for row in rows:
+        cold, warm = row['cold'], row.get('warm') or {}
+        split = f'{_ms(cold["cone_s"])}/{_ms(cold["build_s"])}/{_ms(cold["solve_s"])}'
+        iters = '-' if cold['iterations'] is None else f'{cold["iterations"]:.0f}'
+        if warm.get('iterations') is not None:
+            iters += f'/{warm["iterations"]:.0f}'
+        correct = f'{cold["correct_runs"] + warm.get("correct_runs", 0)}/' \
+                  f'{cold["runs"] + warm.get("runs", 0)}'
+        ratio = '-' if row.get('ratio') is None else f'{row["ratio"]:.1f}x'
+        seed = SEED_TIMES.get(row['scenario'])
+        verdicts = row.get('verdicts', {})
+        lines.append(
+            f'{row["scenario"]:19s} {row["formulation"]:14s} {row.get("steps") or "-":>4} '
+            f'{_ms(cold["median_s"]):>8s} {_ms(warm.get("median_s")):>8s} {split:>26s} '
+            f'{iters:>7s} {correct:>7s} {ratio:>9s} '
+            f'{"-" if seed is None else f"{seed:.4f}":>7s} '
+            f'{verdicts.get("cold_target", "-"):>6s} {verdicts.get("stretch", "-"):>7s} '
+            f'{verdicts.get("speedup", "-"):>5s}')
+        for error in cold.get('errors', []) + warm.get('errors', []):
+            lines.append(f'    failure: {error[:150]}')
+    return '\n'.join(lines)
+
+
+def _warm_up():
+    """Load the IPOPT plugin once, so the first timed run does not pay for it."""
+    x = ca.MX.sym('x')
+    solver = ca.nlpsol('warm_up', 'ipopt', {'x': x, 'f': x ** 2},
+                       {'ipopt.print_level': 0, 'print_time': False, 'ipopt.sb': 'yes'})
+    solver(x0=1.0)
+
+
+def run_offline(scenarios: List[str], formulations: List[str], repeats: int,
+                baseline_repeats: int) -> List[Dict[str, object]]:
+    """Benchmark every scenario with every formulation and the baseline; return the rows."""
+    _warm_up()
+    rows = []
+    for name in scenarios:
+        scenario = load_scenario(name)
+        base_settings = DEFAULTS.with_overrides(scenario.planner_overrides)
+        scenario_rows = []
+        for formulation in formulations:
+            settings = base_settings.with_overrides({'formulation': formulation})
+            runs = run_ours(scenario.sequence, settings, repeats)
+            steps = Planner(settings).compute_schedule(scenario.sequence).num_steps
+            scenario_rows.append({'scenario': name, 'formulation': formulation,
+                                  'steps': steps, 'cold': summarize(runs['cold']),
+                                  'warm': summarize(runs['warm']), 'runs': runs})
+            print(f'  {name} {formulation}: cold {_ms(scenario_rows[-1]["cold"]["median_s"])}'
+                  f' ms', file=sys.stderr, flush=True)
+        baseline_median = None
+        if baseline_repeats > 0:
+            runs = run_baseline(scenario.sequence, base_settings, baseline_repeats)
+            summary = summarize(runs)
+            baseline_median = summary['median_s'] if summary['correct'] else None
+            baseline_row = {'scenario': name, 'formulation': BASELINE,
+                            'steps': scenario_rows[0]['steps'] if scenario_rows else None,
+                            'cold': summary, 'warm': None, 'runs': {'cold': runs}}
+            print(f'  {name} baseline: {_ms(summary["median_s"])} ms', file=sys.stderr,
+                  flush=True)
+        for row in scenario_rows:
+            row['baseline_median_s'] = baseline_median
+            row['ratio'] = None if baseline_median is None \
+                else baseline_median / row['cold']['median_s']
+            row['verdicts'] = judge(row, baseline_median)
+        rows += scenario_rows
+        if baseline_repeats > 0:
+            rows.append(baseline_row)
+    return rows
+
+
+def aggregate(rows: List[Dict[str, object]]) -> Dict[str, Dict[str, object]]:
+    """Return per formulation the shifted geometric mean of the cold medians."""
+    result = {}
+    for formulation in sorted({row['formulation'] for row in rows}):
+        selected = [row for row in rows if row['formulation'] == formulation]
+        times = [row['cold']['median_s'] for row in selected]
+        result[formulation] = {
+            'cold_shifted_geomean_s': shifted_geometric_mean(times),
+            'scenarios': len(selected),
+            'all_correct': all(row['cold']['correct'] for row in selected),
+        }
+    return result
+
+
+# ---------------------------------------------------------------------- latency mode
+
+
+def _ros_value(value) -> str:
+    """Return a planner override as a ``-p name:=value`` value string."""
+    if isinstance(value, (list, tuple)):
+        return '[' + ','.join(_ros_value(v) for v in value) + ']'
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+class _LatencyClient:
+    """An in-process rclpy client: publishes sequences, times ``com_path`` arrivals."""
+
+    def __init__(self):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from geometry_msgs.msg import PoseArray
+        from nav_msgs.msg import Path
+        from std_msgs.msg import Float64MultiArray
+        from diagnostic_msgs.msg import DiagnosticArray
+        from .planner_node import LATCHED_QOS, RELIABLE_QOS
+        self._rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node('giwc_bench_client', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.poses = self.node.create_publisher(PoseArray, 'contact_sequence', RELIABLE_QOS)
+        self.dims = self.node.create_publisher(Float64MultiArray, 'contact_sequence/dims',
+                                               RELIABLE_QOS)
+        self.path_times: List[float] = []
+        self.statuses: List[Dict[str, str]] = []
+        self.node.create_subscription(Path, 'com_path', self._path_callback, LATCHED_QOS)
+        self.node.create_subscription(DiagnosticArray, 'planner_status',
+                                      self._status_callback, RELIABLE_QOS)
+
+    def _path_callback(self, message):
+        self.path_times.append(time.perf_counter())
+
+    def _status_callback(self, message):
+        from .plan_messages import status_values
+        self.statuses.append(status_values(message))
+
+    def spin(self, seconds: float):
+        """Process callbacks for ``seconds``."""
+        end = time.perf_counter() + seconds
+        while time.perf_counter() < end:
+            self.executor.spin_once(timeout_sec=min(0.01, max(end - time.perf_counter(), 0)))
+
+    def wait_for_node(self, process: subprocess.Popen, timeout_s: float) -> float:
+        """
+        Wait until the node's inputs and outputs are matched; return the time it took.
+
+        Raises
+        ------
+        RuntimeError
+            If the node exits or is not discovered within ``timeout_s``.
+
+        """
+        start = time.perf_counter()
+        while time.perf_counter() - start < timeout_s:
+            if process.poll() is not None:
+                raise RuntimeError(f'planner_node exited with {process.returncode} before '
+                                   'it was discovered')
+            if self.poses.get_subscription_count() >= 1 \
+                    and self.dims.get_subscription_count() >= 1 \
+                    and self.node.count_publishers('com_path') >= 1 \
+                    and self.node.count_publishers('planner_status') >= 1:
+                self.spin(0.5)  # let the reverse direction match as well
+                return time.perf_counter() - start
+            self.spin(0.05)
+        raise RuntimeError(f'planner_node not discovered within {timeout_s:.0f} s')
+
+    def measure(self, sequence, timeout_s: float) -> Dict[str, object]:
+        """Publish one sequence with a fresh stamp; time until its ``com_path`` arrives."""
+        from .messages import encode_sequence_messages
+        stamp_ns = time.time_ns()
+        poses, dims = encode_sequence_messages(sequence, stamp_ns, FRAME_ID)
+        paths_before = len(self.path_times)
+        statuses_before = len(self.statuses)
+        sent = time.perf_counter()
+        self.poses.publish(poses)
+        self.dims.publish(dims)
+        while time.perf_counter() - sent < timeout_s:
+            self.executor.spin_once(timeout_sec=0.01)
+            for values in self.statuses[statuses_before:]:
+                if values.get('sequence_stamp') != str(stamp_ns):
+                    continue
+                event = values.get('event')
+                if event in ('failed', 'rejected', 'superseded', 'coalesced'):
+                    return {'ok': False, 'error': f'{event}: {values.get("message", "")}'}
+                if event == 'planned' and len(self.path_times) > paths_before:
+                    latency = self.path_times[paths_before] - sent
+                    plan_time = float(values['plan_time_s'])
+                    return {'ok': True, 'latency_s': latency, 'plan_time_s': plan_time,
+                            'overhead_s': latency - plan_time,
+                            'solve_time_s': float(values.get('solve_time_s', 'nan')),
+                            'iterations': int(values.get('iterations', 0))}
+        return {'ok': False, 'error': f'no com_path within {timeout_s:.0f} s'}
+
+    def close(self):
+        """Destroy the client node and shut its context down."""
+        self.node.destroy_node()
+        self._rclpy.shutdown(context=self.context)
+
+
+def _start_node(formulation: str, record: bool, overrides: Dict[str, object],
+                record_dir: str, log_path: str) -> subprocess.Popen:
+    """Start planner_node in its own session with the given parameters."""
+    arguments = [sys.executable, '-m', 'giwc_planner.planner_node', '--ros-args',
+                 '-p', f'formulation:={formulation}', '-p', f'record:={_ros_value(record)}',
+                 '-p', f'record_dir:={record_dir}']
+    for name, value in sorted(overrides.items()):
+        arguments += ['-p', f'{name}:={_ros_value(value)}']
+    environment = dict(os.environ)
+    environment['PYTHONPATH'] = os.pathsep.join(
+        [PACKAGE_ROOT] + ([environment['PYTHONPATH']] if environment.get('PYTHONPATH') else []))
+    with open(log_path, 'w', encoding='utf-8') as log:
+        return subprocess.Popen(arguments, env=environment, stdout=log,
+                                stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def _stop_node(process: subprocess.Popen) -> Optional[int]:
+    """Stop planner_node with SIGINT to its process group, SIGKILL after 10 s."""
+    if process.poll() is None:
+        try:
+            os.killpg(process.pid, signal.SIGINT)
+            return process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    return process.wait()
+
+
+def _tail(path: str, lines: int = 5) -> str:
+    try:
+        with open(path, encoding='utf-8', errors='replace') as log:
+            return ' | '.join(log.read().strip().splitlines()[-lines:])
+    except OSError as err:
+        return f'(no log: {err})'
+
+
+def run_latency(scenarios: List[str], formulations: List[str], repeats: int,
+                discovery_timeout_s: float, plan_timeout_s: float,
+                offline_rows: List[Dict[str, object]]) -> List[Dict[str, object]]:
+    """
+    Measure message-in to ``com_path``-out latency through a planner_node subprocess.
+
+    One node runs per formulation, recording setting and set of scenario planner
+    overrides; each scenario's sequence is published ``repeats`` times with fresh stamps.
+
+    Returns
+    -------
+    list of dict
+        One row per scenario, formulation and recording setting.
+
+    """
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ['ROS_DOMAIN_ID'] = str(random.randint(100, 199))
+    offline = {(row['scenario'], row['formulation']): row for row in offline_rows}
+    groups: Dict[str, List] = {}
+    for name in scenarios:
+        scenario = load_scenario(name)
+        key = json.dumps(scenario.planner_overrides, sort_keys=True)
+        groups.setdefault(key, []).append(scenario)
+    client = _LatencyClient()
+    rows = []
+    work_dir = tempfile.mkdtemp(prefix='giwc_bench_latency_')
+    try:
+        for formulation in formulations:
+            for record in (False, True):
+                for key, members in groups.items():
+                    rows += _run_latency_group(client, formulation, record, json.loads(key),
+                                               members, repeats, discovery_timeout_s,
+                                               plan_timeout_s, work_dir, offline)
+    finally:
+        client.close()
+    return rows
+
+
+def _run_latency_group(client, formulation, record, overrides, members, repeats,
+                       discovery_timeout_s, plan_timeout_s, work_dir, offline):
+    """Run one node and measure every scenario of one override group."""
+    label = f'{formulation}_{"rec" if record else "norec"}_{len(os.listdir(work_dir))}'
+    log_path = os.path.join(work_dir, label + '.log')
+    process = _start_node(formulation, record, overrides, os.path.join(work_dir, label),
+                          log_path)
+    rows = []
+    try:
+        discovery = client.wait_for_node(process, discovery_timeout_s)
+        for scenario in members:
+            runs = [client.measure(scenario.sequence, plan_timeout_s) for _ in range(repeats)]
+            ok = [run for run in runs if run['ok']]
+            row = {'scenario': scenario.name, 'formulation': formulation, 'record': record,
+                   'discovery_s': discovery, 'runs': runs, 'ok_runs': len(ok)}
+            for key in ('latency_s', 'plan_time_s', 'overhead_s', 'solve_time_s'):
+                row[key] = float(np.median([run[key] for run in ok])) if ok else None
+            row['first_latency_s'] = ok[0]['latency_s'] if ok and runs[0]['ok'] else None
+            row['max_overhead_s'] = max((run['overhead_s'] for run in ok), default=None)
+            errors = sorted({run['error'] for run in runs if not run['ok']})
+            if errors:
+                row['errors'] = errors
+            reference = offline.get((scenario.name, formulation))
+            if reference is not None:
+                row['offline_cold_s'] = reference['cold']['median_s']
+                row['offline_warm_s'] = reference['warm']['median_s']
+            row['verdict'] = 'PASS' if ok and len(ok) == len(runs) \
+                and row['overhead_s'] < LATENCY_OVERHEAD_TARGET_S else 'MISS'
+            rows.append(row)
+    except RuntimeError as err:
+        for scenario in members:
+            rows.append({'scenario': scenario.name, 'formulation': formulation,
+                         'record': record, 'ok_runs': 0, 'verdict': 'MISS',
+                         'errors': [f'{err}; node log: {_tail(log_path)}']})
+    finally:
+        code = _stop_node(process)
+        for row in rows:
+            row['node_exit_code'] = code
+    return rows
+
+
+def format_latency_table(rows: List[Dict[str, object]]) -> str:
+    """Return the latency results as a fixed-width text table."""
+    lines = [f'{"scenario":19s} {"formulation":14s} {"rec":>3s} {"ok":>5s} '
+             f'{"first ms":>8s} {"latency ms":>10s} {"node plan ms":>12s} '
+             f'{"overhead ms":>11s} {"max ovh ms":>10s} {"offline warm":>12s} '
+             f'{"<30ms":>5s}']
+    for row in rows:
+        runs = len(row.get('runs', [])) or '-'
+        lines.append(
+            f'{row["scenario"]:19s} {row["formulation"]:14s} '
+            f'{"on" if row["record"] else "off":>3s} {row["ok_runs"]}/{runs!s:<3s} '
+            f'{_ms(row.get("first_latency_s")):>8s} {_ms(row.get("latency_s")):>10s} '
+            f'{_ms(row.get("plan_time_s")):>12s} {_ms(row.get("overhead_s")):>11s} '
+            f'{_ms(row.get("max_overhead_s")):>10s} {_ms(row.get("offline_warm_s")):>12s} '
+            f'{row["verdict"]:>5s}')
+        for error in row.get('errors', []):
+            lines.append(f'    failure: {error[:200]}')
+    return '\n'.join(lines)
+
+
+# ---------------------------------------------------------------------- command line
+
+
+def _split(text: str) -> List[str]:
+    return [item.strip() for item in text.split(',') if item.strip()]
+
+
+def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
+    """Parse and check the command line."""
+    parser = argparse.ArgumentParser(
+        prog='giwc-bench', description='Benchmark the GIWC planner against the seed baseline.')
+    parser.add_argument('--scenarios', help='comma-separated names (default: all)')
+    parser.add_argument('--formulations', default=','.join(FORMULATIONS),
+                        help='comma-separated formulations (default: %(default)s)')
+    parser.add_argument('--repeats', type=int, default=5,
+                        help='cold plans and warm replans per row (default: %(default)s)')
+    parser.add_argument('--baseline-repeats', type=int, default=3,
+                        help='baseline runs per scenario, 0 to skip (default: %(default)s)')
+    parser.add_argument('--out', default=DEFAULT_OUT, help='JSON report (default: %(default)s)')
+    parser.add_argument('--latency', action='store_true',
+                        help='also measure end-to-end latency through planner_node')
+    parser.add_argument('--latency-only', action='store_true',
+                        help='measure latency only (no offline runs)')
+    parser.add_argument('--latency-repeats', type=int, default=5,
+                        help='messages per scenario in latency mode (default: %(default)s)')
+    parser.add_argument('--discovery-timeout', type=float, default=30.0,
+                        help='bound on the node discovery wait [s] (default: %(default)s)')
+    parser.add_argument('--plan-timeout', type=float, default=60.0,
+                        help='bound on the wait for one com_path [s] (default: %(default)s)')
+    args = parser.parse_args(argv)
+    known = list_scenarios()
+    args.scenarios = _split(args.scenarios) if args.scenarios else known
+    unknown = [name for name in args.scenarios if name not in known]
+    if unknown:
+        parser.error(f'unknown scenario(s) {unknown}; available: {", ".join(known)}')
+    args.formulations = _split(args.formulations)
+    bad = [name for name in args.formulations if name not in FORMULATIONS]
+    if bad:
+        parser.error(f'unknown formulation(s) {bad}; choose from {", ".join(FORMULATIONS)}')
+    if args.repeats < 1 or args.baseline_repeats < 0 or args.latency_repeats < 1:
+        parser.error('--repeats and --latency-repeats must be >= 1, --baseline-repeats >= 0')
+    if args.discovery_timeout < 3.0:
+        parser.error('--discovery-timeout must be at least 3 s')
+    return args
+
+
+def _strip_runs(rows: List[Dict[str, object]]) -> List[Dict[str, object]]:
+    """Return JSON-ready rows (per-run records kept, NaN turned into None)."""
+    def clean(value):
+        if isinstance(value, float) and not math.isfinite(value):
+            return None
+        if isinstance(value, dict):
+            return {key: clean(item) for key, item in value.items()}
+        if isinstance(value, list):
+            return [clean(item) for item in value]
+        if isinstance(value, (np.floating, np.integer)):
+            return clean(value.item())
+        return value
+    return [clean(row) for row in rows]
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Run the benchmark, print the tables and write the JSON report; return 0."""
+    args = parse_args(argv)
+    header = build_header(args)
+    print(f'{header["date"]}  {header["cpu"]} ({header["cpu_count"]} cores)  python '
+          f'{header["python"]}  numpy {header["numpy"]}  casadi {header["casadi"]}  IPOPT '
+          f'{header["ipopt"]["version"]} ({header["ipopt"]["linear_solver"]})')
+    rows = [] if args.latency_only else run_offline(args.scenarios, args.formulations,
+                                                    args.repeats, args.baseline_repeats)
+    report = {'header': header, 'rows': _strip_runs(rows), 'aggregate': aggregate(rows)}
+    if rows:
+        print(f'cold: {args.repeats} fresh planners; warm: {args.repeats} replans; baseline: '
+              f'{args.baseline_repeats} runs; medians')
+        print(format_table(rows))
+        for formulation, item in report['aggregate'].items():
+            print(f'shifted geomean (shift {1e3 * GEOMEAN_SHIFT_S:.0f} ms) of cold medians, '
+                  f'{formulation}: {_ms(item["cold_shifted_geomean_s"])} ms over '
+                  f'{item["scenarios"]} scenarios'
+                  f'{"" if item["all_correct"] else " (NOT all correct)"}')
+        verdicts = [value for row in rows for value in row.get('verdicts', {}).values()]
+        print(f'targets: {verdicts.count("PASS")} PASS, {verdicts.count("MISS")} MISS')
+    if args.latency or args.latency_only:
+        latency = run_latency(args.scenarios, args.formulations, args.latency_repeats,
+                              args.discovery_timeout, args.plan_timeout, rows)
+        report['latency'] = _strip_runs(latency)
+        print(f'latency: message in -> com_path out, {args.latency_repeats} messages per row, '
+              f'medians; overhead = latency - node plan_time_s')
+        print(format_latency_table(latency))
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, 'w', encoding='utf-8') as stream:
+        json.dump(report, stream, indent=1)
+    print(f'wrote {args.out}')
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

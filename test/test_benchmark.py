@@ -1,0 +1,64 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Smoke tests of giwc_planner.benchmark and the seed-faithful baseline."""
+
+import json
+
+from giwc_planner import benchmark
+from giwc_planner.baseline import solve_baseline
+from giwc_planner.checks import check_trajectory
+from giwc_planner.scenarios import load_scenario
+from giwc_planner.settings import DEFAULTS
+import numpy as np
+
+HEADER_KEYS = ('date', 'cpu', 'cpu_count', 'python', 'numpy', 'casadi', 'ipopt',
+               'planner_settings', 'planner_ipopt_options', 'repeats', 'baseline_repeats')
+
+
+def test_benchmark_writes_report(tmp_path):
+    """Run one scenario with one formulation and check the report's header and rows."""
+    out = tmp_path / 'planner.json'
+    assert benchmark.main(['--scenarios', 'flat_straight', '--repeats', '1',
+                           '--baseline-repeats', '1', '--formulations', 'span',
+                           '--out', str(out)]) == 0
+    report = json.loads(out.read_text(encoding='utf-8'))
+    for key in HEADER_KEYS:
+        assert key in report['header'], key
+    assert report['header']['ipopt']['version'] != 'unknown'
+    rows = {row['formulation']: row for row in report['rows']}
+    assert set(rows) == {'span', benchmark.BASELINE}
+    ours = rows['span']
+    assert ours['scenario'] == 'flat_straight'
+    assert ours['cold']['correct'] and ours['warm']['correct']
+    assert ours['cold']['median_s'] > 0.0
+    assert ours['ratio'] is not None and ours['ratio'] > 0.0
+    assert rows[benchmark.BASELINE]['cold']['correct']
+    assert 'span' in report['aggregate']
+
+
+def test_baseline_solves_the_same_problem():
+    """Check the baseline's flat_straight trajectory with the independent LP check."""
+    scenario = load_scenario('flat_straight')
+    settings = DEFAULTS.with_overrides(scenario.planner_overrides)
+    result = solve_baseline(scenario.sequence, settings)
+    assert result['success'], result['return_status']
+    check = check_trajectory(scenario.sequence, result['schedule'], result['positions'],
+                             result['accelerations'], settings.mass, settings.gravity)
+    assert check.passed, check.max_residual
+    np.testing.assert_allclose(result['positions'][-1], scenario.sequence.goal, atol=1e-6)
+    np.testing.assert_allclose(result['velocities'][-1], 0.0, atol=1e-6)
+    low, high = settings.height_bounds
+    assert np.all(result['positions'][:, 2] >= low - 1e-6)
+    assert np.all(result['positions'][:, 2] <= high + 1e-6)

@@ -1,0 +1,203 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The optimizer on the seed's scenarios, checked independently of the constraints it used.
+
+Each plan must converge and meet its boundary conditions and height band, and the contact
+wrench of every step must be realizable by friction-pyramid vertex forces, as decided by
+the separate LP of :mod:`giwc_planner.checks` (not by the face matrix of the solve).
+"""
+
+import numpy as np
+import pytest
+
+from giwc_planner.checks import check_trajectory, compute_height_band
+from giwc_planner.contact import make_surface
+from giwc_planner.exceptions import ContactError, InfeasibleStanceError, OcpFailed
+from giwc_planner.planner import Planner
+from giwc_planner.scenarios import list_scenarios, load_scenario
+from giwc_planner.schedule import ContactPhase, ContactSequence, stance_surfaces
+from giwc_planner.settings import DEFAULTS, FORMULATIONS
+
+SCENARIOS = list_scenarios()
+_PLANS = {}
+
+
+def plan_of(name: str, formulation: str):
+    """Return (scenario, planner, plan) for a scenario and formulation (computed once)."""
+    key = (name, formulation)
+    if key not in _PLANS:
+        scenario = load_scenario(name)
+        settings = DEFAULTS.with_overrides(dict(scenario.planner_overrides,
+                                                formulation=formulation))
+        planner = Planner(settings)
+        _PLANS[key] = (scenario, planner, planner.plan(scenario.sequence))
+    return _PLANS[key]
+
+
+def test_all_seed_scenarios_are_present():
+    """The seven scenarios of the seed's Table 2 and the two harder variants exist."""
+    assert set(SCENARIOS) >= {'flat_straight', 'flat_sinusoidal', 'oblique', 'sinusoidal_ground',
+                              'stairs', 'stairs_slow', 'wall_climb', 'wall_climb_vertical',
+                              'box'}
+
+
+@pytest.mark.parametrize('formulation', FORMULATIONS)
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_plan_meets_boundary_conditions(name, formulation):
+    """The plan converges, starts and ends where asked and stops with zero velocity."""
+    scenario, _, plan = plan_of(name, formulation)
+    assert plan.status == 'ok' and plan.return_status == 'Solve_Succeeded'
+    np.testing.assert_allclose(plan.positions[0], scenario.sequence.start, atol=1e-9)
+    np.testing.assert_allclose(plan.positions[-1], scenario.sequence.goal, atol=1e-9)
+    np.testing.assert_allclose(plan.velocities[[0, -1]], 0.0, atol=1e-9)
+    assert np.all(np.isfinite(plan.accelerations))
+
+
+@pytest.mark.parametrize('formulation', FORMULATIONS)
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_plan_respects_height_band(name, formulation):
+    """At every step the CoM height is inside the band above the lowest active contact."""
+    scenario, planner, plan = plan_of(name, formulation)
+    schedule = planner.compute_schedule(scenario.sequence)
+    for k, stance_index in enumerate(schedule.stance_of_step):
+        surfaces = stance_surfaces(scenario.sequence, schedule.stances[stance_index])
+        z_min, z_max = compute_height_band(surfaces, planner.settings.height_bounds)
+        assert z_min - 1e-6 <= plan.positions[k, 2] <= z_max + 1e-6, f'step {k}'
+
+
+@pytest.mark.parametrize('formulation', FORMULATIONS)
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_every_step_is_realizable_by_contact_forces(name, formulation):
+    """An independent vertex-force LP realizes the contact wrench of every step."""
+    scenario, planner, plan = plan_of(name, formulation)
+    settings = planner.settings
+    check = check_trajectory(scenario.sequence, planner.compute_schedule(scenario.sequence),
+                             plan.positions, plan.accelerations[:-1], settings.mass,
+                             settings.gravity)
+    assert check.passed, f'step {check.worst_step}: residual {check.max_residual:.3g}'
+
+
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_formulations_agree(name):
+    """The face, contact-wrench and span formulations find the same optimal trajectory."""
+    reference = plan_of(name, 'face')[2]
+    for formulation in ('contact_wrench', 'span'):
+        other = plan_of(name, formulation)[2]
+        np.testing.assert_allclose(other.positions, reference.positions, atol=2e-3)
+
+
+def test_perturbed_plan_fails_the_check():
+    """The LP check is not vacuous: the same path with a large sideways push is rejected."""
+    scenario, planner, plan = plan_of('flat_straight', 'span')
+    pushed = plan.accelerations[:-1] + np.array([6.0, 0.0, 0.0])
+    check = check_trajectory(scenario.sequence, planner.compute_schedule(scenario.sequence),
+                             plan.positions, pushed, 50.0, (0.0, 0.0, -9.81))
+    assert not check.passed
+
+
+def test_flat_walk_leans_over_the_support_foot():
+    """In single support the CoM is on the side of the support foot (seed section 3.1)."""
+    scenario, planner, plan = plan_of('flat_straight', 'face')
+    schedule = planner.compute_schedule(scenario.sequence)
+    single = [i for i, stance in enumerate(schedule.stances) if len(stance) == 1]
+    assert len(single) >= 5
+    for index in single:
+        foot = stance_surfaces(scenario.sequence, schedule.stances[index])[0]
+        steps = schedule.stance_of_step == index
+        assert np.sign(plan.positions[steps, 0].mean()) == np.sign(foot.center[0])
+
+
+def test_margins_are_reported_per_step():
+    """The plan reports one GIWC margin per step, non-negative up to the solver tolerance."""
+    _, _, plan = plan_of('stairs', 'face')
+    assert plan.margins.shape == (plan.num_steps + 1,)
+    assert plan.min_margin > -1e-5
+    assert np.max(plan.margins[np.isfinite(plan.margins)]) > 0.01
+
+
+def test_structure_is_reused_and_warm_started():
+    """A second plan of the same shape reuses the problem and needs fewer iterations."""
+    scenario = load_scenario('flat_straight')
+    planner = Planner(DEFAULTS.with_overrides(dict(scenario.planner_overrides,
+                                                   formulation='span')))
+    first = planner.plan(scenario.sequence)
+    second = planner.plan(scenario.sequence)
+    assert first.build_time_s > 0.0 and second.build_time_s < first.build_time_s / 10
+    assert second.iterations < first.iterations
+    np.testing.assert_allclose(second.positions, first.positions, atol=1e-3)
+
+
+def test_start_override_and_velocity():
+    """A given start position and velocity (as from com_state) are the plan's first state."""
+    scenario = load_scenario('flat_straight')
+    planner = Planner(DEFAULTS.with_overrides(scenario.planner_overrides))
+    start = np.array([0.01, 0.02, 0.68])
+    plan = planner.plan(scenario.sequence, start=start, start_velocity=[0.0, 0.05, 0.0])
+    np.testing.assert_allclose(plan.positions[0], start, atol=1e-9)
+    np.testing.assert_allclose(plan.velocities[0], [0.0, 0.05, 0.0], atol=1e-9)
+
+
+def _one_foot_sequence(goal, duration=1.0, mu=0.65, rpy=(0.0, 0.0, 0.0)):
+    foot = make_surface([0.0, 0.0, 0.0], rpy, mu=mu, name='foot')
+    return ContactSequence((ContactPhase(foot, 0.0, duration),), goal=goal,
+                           start=[0.0, 0.0, 0.65])
+
+
+def test_statically_infeasible_stance_is_named():
+    """A stance that cannot hold the robot anywhere in its band is rejected before solving."""
+    sequence = _one_foot_sequence([0.0, 0.0, 0.65], mu=0.1, rpy=(0.8, 0.0, 0.0))
+    with pytest.raises(InfeasibleStanceError, match=r'stance 0 .*foot') as info:
+        Planner().plan(sequence)
+    assert info.value.stance_index == 0 and info.value.reason == 'static_infeasible'
+
+
+def test_goal_outside_support_fails_with_a_location():
+    """A goal the robot cannot stand at fails with a status word and the culprit family."""
+    sequence = _one_foot_sequence([0.5, 0.0, 0.65])
+    with pytest.raises(OcpFailed) as info:
+        Planner().plan(sequence)
+    assert info.value.status in ('infeasible', 'max_iterations', 'solver_error')
+    assert info.value.worst['family'] in ('giwc', 'balance', 'dynamics', 'wrench', 'boundary')
+    assert info.value.worst['step'] >= 0
+
+
+def test_iteration_limit_is_reported():
+    """Hitting IPOPT's iteration limit is a clear 'max_iterations' failure, not a plan."""
+    scenario = load_scenario('stairs')
+    planner = Planner(DEFAULTS.with_overrides(dict(scenario.planner_overrides, max_iter=2)))
+    with pytest.raises(OcpFailed) as info:
+        planner.plan(scenario.sequence)
+    assert info.value.status == 'max_iterations'
+    assert 'Maximum_Iterations_Exceeded' in info.value.return_status
+
+
+def test_time_limit_is_reported():
+    """Hitting the wall-time limit is a clear 'time_limit' failure."""
+    scenario = load_scenario('oblique')
+    planner = Planner(DEFAULTS.with_overrides(dict(scenario.planner_overrides,
+                                                   max_wall_time=0.005)))
+    with pytest.raises(OcpFailed) as info:
+        planner.plan(scenario.sequence)
+    assert info.value.status == 'time_limit'
+
+
+def test_planner_limits_reject_hostile_sizes():
+    """Too many surfaces or too long a horizon is refused before any work."""
+    scenario = load_scenario('flat_straight')
+    with pytest.raises(ContactError, match='max_surfaces'):
+        Planner(DEFAULTS.with_overrides({'max_surfaces': 3})).plan(scenario.sequence)
+    with pytest.raises(ContactError, match='exceeds the limit'):
+        Planner(DEFAULTS.with_overrides({'max_steps': 10})).plan(scenario.sequence)
