@@ -208,7 +208,7 @@ def _wrong_frame(stamp_ns):
 
 
 REJECTIONS = {
-    'bad_magic': (_bad_magic, 'bad magic'),
+    'bad_magic': (_bad_magic, 'no valid stamp in its header slots'),
     'unknown_version': (_bad_version, 'unsupported format version'),
     'size_mismatch': (_size_mismatch, 'size mismatch'),
     'nan': (_nan_field, 'not finite'),
@@ -226,8 +226,16 @@ def test_invalid_sequence_is_rejected_and_node_keeps_serving(client, case):
     """An invalid sequence is rejected with its reason; a valid one is planned afterwards."""
     make, reason = REJECTIONS[case]
     stamp_ns = client.now_ns()
+    seen = len(client.statuses)
     client.publish_sequence(*make(stamp_ns))
-    status = client.wait_status(stamp_ns, timeout_s=20.0)
+    if case == 'bad_magic':
+        # Without the magic the dims stamp is not trusted: the dims half is rejected
+        # unstamped (sequence_stamp 0) and the PoseArray half expires unpaired.
+        client.wait_status(stamp_ns, ['expired'], PAIRING_TIMEOUT_S + 10.0)
+        (status,) = [s for s in client.statuses[seen:] if s['sequence_stamp'] == '0'
+                     and s['event'] == 'rejected']
+    else:
+        status = client.wait_status(stamp_ns, timeout_s=20.0)
     assert status['event'] == 'rejected', status
     assert reason in status['message'], status
     assert status['level'] == '2' and status['reason'] == 'bad_input'
