@@ -49,7 +49,8 @@ from visualization_msgs.msg import MarkerArray
 
 from .encoding import SequencePairer
 from .exceptions import failure_status, GiwcPlannerError, ParameterError, RecordingError
-from .messages import decode_sequence_messages, dims_stamp_ns, stamp_to_ns
+from .messages import (decode_dims_message, decode_sequence_messages, dims_stamp_ns,
+                       stamp_to_ns)
 from .plan_messages import (make_status, plan_summary, plan_to_markers, plan_to_path,
                             plan_to_trajectory, TOPICS)
 from .planner import Planner
@@ -175,6 +176,11 @@ class PlannerNode(Node):
         self.get_logger().info(f'parameters changed: {changes} (used from the next plan)')
         return SetParametersResult(successful=True)
 
+    def _limits(self) -> PlannerSettings:
+        """Return the settings the next plan will use (limits apply to inputs at once)."""
+        with self._lock:
+            return self._pending_settings or self._settings
+
     # ------------------------------------------------------------------ status
     def publish_status(self, level: str, event: str, message: str, stamp_ns: int = 0,
                        recorder: Optional[TopicRecorder] = None, **values):
@@ -183,9 +189,14 @@ class PlannerNode(Node):
         values = dict({'event': event, 'sequence_stamp': stamp_ns}, **values)
         status = make_status(level, message, values, now_ns)
         self._output_publishers['planner_status'].publish(status)
-        log = {'ok': self.get_logger().info, 'warn': self.get_logger().warning,
-               'error': self.get_logger().error}[level]
-        log(f'[{event}] {message}')
+        # One call site per severity: rclpy refuses a call site changing its severity.
+        text = f'[{event}] {message}'
+        if level == 'ok':
+            self.get_logger().info(text)
+        elif level == 'warn':
+            self.get_logger().warning(text)
+        else:
+            self.get_logger().error(text)
         self._record(recorder, 'planner_status', status, now_ns)
 
     # ------------------------------------------------------------------ recording
@@ -256,8 +267,13 @@ class PlannerNode(Node):
         receive_ns = self.get_clock().now().nanoseconds
         stamp_ns = dims_stamp_ns(message)
         if stamp_ns is None:
+            try:  # unpairable: say what is wrong with it
+                decode_dims_message(message, self._limits().max_surfaces)
+                reason = 'no valid stamp in its header slots'
+            except GiwcPlannerError as err:
+                reason = str(err)
             self.publish_status('error', 'rejected',
-                                'contact_sequence/dims has no valid stamp in its header slots '
+                                f'contact_sequence/dims rejected before pairing: {reason} '
                                 '(see msg_defs/ContactSequence.md)', reason='bad_input')
             return
         pair = self._pairer.add_dims(stamp_ns, (message, receive_ns), time.monotonic())
@@ -285,7 +301,7 @@ class PlannerNode(Node):
             self._record(recorder, topic, message, log_ns)
         try:
             sequence = decode_sequence_messages(
-                poses, dims, max_surfaces=self._settings.max_surfaces,
+                poses, dims, max_surfaces=self._limits().max_surfaces,
                 expected_frame=self._param('frame_id'), name=f'seq_{stamp_ns}')
         except GiwcPlannerError as err:
             self.publish_status('error', 'rejected', f'sequence {stamp_ns} rejected: {err}',

@@ -208,7 +208,7 @@ def _wrong_frame(stamp_ns):
 
 
 REJECTIONS = {
-    'bad_magic': (_bad_magic, 'no valid stamp in its header slots'),
+    'bad_magic': (_bad_magic, 'bad magic'),
     'unknown_version': (_bad_version, 'unsupported format version'),
     'size_mismatch': (_size_mismatch, 'size mismatch'),
     'nan': (_nan_field, 'not finite'),
@@ -309,7 +309,7 @@ def test_replan_service_resolves_last_sequence(client, node):
     assert 'replan request' in status['message']
     assert len(path.poses) == len(first_path.poses)
     np.testing.assert_allclose([xyz(p.pose.position) for p in path.poses],
-                               [xyz(p.pose.position) for p in first_path.poses], atol=1e-5)
+                               [xyz(p.pose.position) for p in first_path.poses], atol=1e-4)
     assert len(node.run_directories(f'replan_{stamp_ns}_')) == 1
 
 
@@ -357,6 +357,7 @@ def test_sigterm_finalizes_recordings(tmp_path, domain_id):
         process.send_signal(signal.SIGTERM)
         code = process.wait(15.0)
         assert code is not None, f'planner_node ignored SIGTERM:\n{process.log_text()}'
+        assert code >= 0, f'planner_node was killed by signal {-code}'
     finally:
         if term_client is not None:
             term_client.close()

@@ -20,9 +20,6 @@ wrench of every step must be realizable by friction-pyramid vertex forces, as de
 the separate LP of :mod:`giwc_planner.checks` (not by the face matrix of the solve).
 """
 
-import numpy as np
-import pytest
-
 from giwc_planner.checks import check_trajectory, compute_height_band
 from giwc_planner.contact import make_surface
 from giwc_planner.exceptions import ContactError, InfeasibleStanceError, OcpFailed
@@ -30,6 +27,8 @@ from giwc_planner.planner import Planner
 from giwc_planner.scenarios import list_scenarios, load_scenario
 from giwc_planner.schedule import ContactPhase, ContactSequence, stance_surfaces
 from giwc_planner.settings import DEFAULTS, FORMULATIONS
+import numpy as np
+import pytest
 
 SCENARIOS = list_scenarios()
 _PLANS = {}
