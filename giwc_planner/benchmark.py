@@ -47,6 +47,7 @@ from typing import Dict, List, Optional
 import casadi as ca
 import numpy as np
 
+from . import ocp
 from .baseline import solve_baseline
 from .checks import check_trajectory, REALIZABILITY_TOLERANCE
 from .exceptions import failure_status, GiwcPlannerError
@@ -136,7 +137,8 @@ def build_header(args: argparse.Namespace) -> Dict[str, object]:
         'planner_ipopt_options': {'print_level': 0, 'max_iter': DEFAULTS.max_iter,
                                   'tol': DEFAULTS.tol, 'max_wall_time': DEFAULTS.max_wall_time,
                                   'linear_solver': DEFAULTS.linear_solver,
-                                  'mu_strategy': 'monotone'},
+                                  'mu_strategy': 'monotone',
+                                  'warm_start': getattr(ocp, 'WARM_START_OPTIONS', None)},
         'baseline_ipopt_options': {'print_level': 0, 'note': 'all other options IPOPT defaults'},
         'repeats': args.repeats,
         'baseline_repeats': args.baseline_repeats,

@@ -204,6 +204,15 @@ def _block_parameter(name: str, steps: int, slots: int, cols: int):
     return ca.MX(sparsity, values), values
 
 
+def _create_solver(name: str, nlp: Dict, options: Dict):
+    """Create the IPOPT solver; bad options (an unknown linear solver) become OcpFailed."""
+    try:
+        return ca.nlpsol(name, 'ipopt', nlp, options)
+    except RuntimeError as err:
+        raise OcpFailed(f'cannot create the IPOPT solver (check the solver options): '
+                        f'{str(err).strip().splitlines()[-1]}', 'solver_error') from err
+
+
 class OcpStructure:
     """
     One CasADi/IPOPT problem for a fixed shape, reusable across sequences.
@@ -291,7 +300,7 @@ class OcpStructure:
             'ipopt.linear_solver': settings.linear_solver,
             'ipopt.mu_strategy': 'monotone',
         }
-        self.solver = ca.nlpsol('com_ocp', 'ipopt', self._nlp, self._options)
+        self.solver = _create_solver('com_ocp', self._nlp, self._options)
         self._warm_solver = None
         self.num_x = x.shape[0]
         self.num_g = g.shape[0]
@@ -302,7 +311,7 @@ class OcpStructure:
         """Return the IPOPT instance that starts from given primal and dual values (lazy)."""
         if self._warm_solver is None:
             options = dict(self._options, **WARM_START_OPTIONS)
-            self._warm_solver = ca.nlpsol('com_ocp_warm', 'ipopt', self._nlp, options)
+            self._warm_solver = _create_solver('com_ocp_warm', self._nlp, options)
         return self._warm_solver
 
     def key(self) -> Tuple:

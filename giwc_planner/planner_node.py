@@ -183,11 +183,18 @@ class PlannerNode(Node):
 
     # ------------------------------------------------------------------ status
     def publish_status(self, level: str, event: str, message: str, stamp_ns: int = 0,
-                       recorder: Optional[TopicRecorder] = None, **values):
-        """Publish (and record) a ``planner_status`` message; log it at a matching level."""
+                       recorder: Optional[TopicRecorder] = None, flush: bool = False,
+                       **values):
+        """
+        Record, then publish a ``planner_status`` message; log it at a matching level.
+
+        With ``flush``, the run's bag is pushed to disk before the status goes out, so a
+        subscriber that saw the status can rely on the bag holding everything up to it.
+        """
         now_ns = self.get_clock().now().nanoseconds
         values = dict({'event': event, 'sequence_stamp': stamp_ns}, **values)
         status = make_status(level, message, values, now_ns)
+        self._record(recorder, 'planner_status', status, now_ns, flush)
         self._output_publishers['planner_status'].publish(status)
         # One call site per severity: rclpy refuses a call site changing its severity.
         text = f'[{event}] {message}'
@@ -197,7 +204,6 @@ class PlannerNode(Node):
             self.get_logger().warning(text)
         else:
             self.get_logger().error(text)
-        self._record(recorder, 'planner_status', status, now_ns)
 
     # ------------------------------------------------------------------ recording
     def _open_run(self, label: str) -> Optional[TopicRecorder]:
@@ -214,13 +220,16 @@ class PlannerNode(Node):
             self._recorders[id(recorder)] = recorder
         return recorder
 
-    def _record(self, recorder: Optional[TopicRecorder], topic: str, message, log_ns: int):
+    def _record(self, recorder: Optional[TopicRecorder], topic: str, message, log_ns: int,
+                flush: bool = False):
         if recorder is None:
             return
         try:
             with self._lock:
                 if id(recorder) in self._recorders:
                     recorder.record(topic, message, log_ns)
+                    if flush:
+                        recorder.flush()
         except RecordingError as err:
             self._recording_failed(err)
 
@@ -311,10 +320,8 @@ class PlannerNode(Node):
         job = PlanJob(sequence, stamp_ns, messages, recorder)
         self.publish_status('ok', 'accepted',
                             f'sequence {stamp_ns} accepted: {len(sequence.phases)} surfaces, '
-                            f'{sequence.duration:.2f} s', stamp_ns, recorder,
+                            f'{sequence.duration:.2f} s', stamp_ns, recorder, flush=True,
                             surfaces=len(sequence.phases))
-        if recorder is not None:
-            recorder.flush()
         self.worker.submit(job)
 
     def replan_callback(self, request, response):

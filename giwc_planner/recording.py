@@ -1071,3 +1071,7 @@ def repair_main(argv: Optional[Sequence[str]] = None) -> int:
         return 1
     print(f'giwc-bag-repair: wrote {count} messages from {args.input} to {args.output}')
     return 0
+
+
+if __name__ == '__main__':
+    sys.exit(repair_main())
