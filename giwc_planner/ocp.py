@@ -43,6 +43,7 @@ from typing import Dict, List, Optional, Sequence, Tuple
 
 import casadi as ca
 import numpy as np
+from scipy.optimize import nnls
 
 from .exceptions import OcpFailed
 from .schedule import ContactSequence, stance_surfaces, StanceSchedule
@@ -420,23 +421,56 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
             ubg.append(upper)
         parameters.append(faces.ravel(order='F'))
     else:
-        _fill_contact_data(structure, sequence, schedule, parameters, lbx, ubx, lbg, ubg,
-                           unit_faces, local_spans)
+        blocks = _fill_contact_data(structure, sequence, schedule, parameters, lbx, ubx, lbg,
+                                    ubg, unit_faces, local_spans)
     if structure.velocity_axis:
         lbg.append(np.zeros(n + 1))
         ubg.append(np.full(n + 1, np.inf))
-    x0 = np.zeros(structure.num_x)
-    fraction = np.linspace(0.0, 1.0, n + 1)[:, None]
-    guess = (1.0 - fraction) * start + fraction * np.asarray(sequence.goal)
-    guess[:, 2] = np.clip(guess[:, 2], floors + low, floors + high)
-    x0[:num_state] = guess.ravel()
-    first_torque = 2 * num_state + 3 * n
-    x0[first_torque:first_torque + num_state] = np.cross(guess, gravity / gravity_norm).ravel()
+    x0, forces = _compute_initial_guess(structure, schedule, settings, start, start_velocity,
+                                        np.asarray(sequence.goal), floors)
     if structure.formulation != 'face':
-        _fill_contact_guess(x0, structure, sequence, schedule, gravity / gravity_norm)
+        _fill_contact_guess(x0, structure, schedule, blocks, forces)
     return OcpData(p=np.concatenate([np.ravel(v) for v in parameters]), lbx=lbx, ubx=ubx,
                    lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), x0=x0, floors=floors,
                    unit_faces=unit_faces, local_spans=local_spans)
+
+
+def _compute_initial_guess(structure: OcpStructure, schedule: StanceSchedule,
+                           settings: PlannerSettings, start: np.ndarray,
+                           start_velocity: np.ndarray, goal: np.ndarray,
+                           floors: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Return a dynamically consistent initial guess: a minimum-jerk move, Euler-integrated.
+
+    The accelerations of the minimum-jerk profile from start to goal are integrated with
+    the same explicit Euler scheme as the problem, so the guess satisfies the dynamics
+    rows exactly (and the wrench rows through ``tau = p x f``); heights are then clipped
+    into the band. Also returns ``f = (g - u) / |g|`` per step, shape (N + 1, 3).
+    """
+    n = schedule.num_steps
+    dt = settings.dt
+    duration = n * dt
+    tau = np.arange(n) / n
+    # s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, s'' = (60 tau - 180 tau^2 + 120 tau^3) / T^2
+    shape = (60.0 * tau - 180.0 * tau ** 2 + 120.0 * tau ** 3) / duration ** 2
+    accelerations = shape[:, None] * (goal - start)[None, :]
+    positions = np.zeros((n + 1, 3))
+    velocities = np.zeros((n + 1, 3))
+    positions[0], velocities[0] = start, start_velocity
+    for k in range(n):
+        positions[k + 1] = positions[k] + dt * velocities[k]
+        velocities[k + 1] = velocities[k] + dt * accelerations[k]
+    low, high = settings.height_bounds
+    positions[:, 2] = np.clip(positions[:, 2], floors + low, floors + high)
+    gravity = np.array(settings.gravity)
+    forces = (gravity - np.vstack([accelerations, np.zeros((1, 3))])) / settings.gravity_norm
+    x0 = np.zeros(structure.num_x)
+    num_state = 3 * (n + 1)
+    x0[:num_state] = positions.ravel()
+    x0[num_state:2 * num_state] = velocities.ravel()
+    x0[2 * num_state:2 * num_state + 3 * n] = accelerations.ravel()
+    x0[2 * num_state + 3 * n:3 * num_state + 3 * n] = np.cross(positions, forces).ravel()
+    return x0, forces
 
 
 def _first_contact_index(num_steps: int) -> int:
@@ -448,7 +482,7 @@ def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
                        schedule: StanceSchedule, parameters: list, lbx: np.ndarray,
                        ubx: np.ndarray, lbg: list, ubg: list, unit_faces: list,
                        local_spans: list):
-    """Fill parameters and bounds of the per-contact formulations (in place)."""
+    """Fill parameters and bounds of the per-contact formulations (in place); return the maps."""
     n = schedule.num_steps
     slots = structure.width
     per_slot = CONTACT_VARIABLES[structure.formulation]
@@ -484,24 +518,48 @@ def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
         parameters.append(faces.ravel(order='F'))
         lbg.append(np.full(SURFACE_ROWS * slots * (n + 1), -np.inf))
         ubg.append(np.zeros(SURFACE_ROWS * slots * (n + 1)))
+    return blocks
 
 
-def _fill_contact_guess(x0: np.ndarray, structure: OcpStructure, sequence: ContactSequence,
-                        schedule: StanceSchedule, gravity_unit: np.ndarray):
-    """Share the static weight equally among active contacts as the initial contact guess."""
+def _fill_contact_guess(x0: np.ndarray, structure: OcpStructure, schedule: StanceSchedule,
+                        blocks: np.ndarray, forces: np.ndarray):
+    """
+    Fill the contact variables of the initial guess so each step's balance nearly holds.
+
+    Per step, the contact variables that best cancel the guess's gravito-inertial wrench
+    ``(f, tau)`` [body weights]: non-negative least squares for ``'span'``, least squares
+    for ``'contact_wrench'``.
+
+    Parameters
+    ----------
+    x0 : np.ndarray
+        Initial guess, states and torques filled; contact variables are written in place.
+    structure, schedule
+        The problem and its stances.
+    blocks : np.ndarray
+        Shape (6, per_slot slots (N + 1)), the contact-variable-to-wrench maps.
+    forces : np.ndarray
+        Shape (N + 1, 3), ``(g - u) / |g|`` of the guess.
+
+    """
     n = schedule.num_steps
     slots = structure.width
     per_slot = CONTACT_VARIABLES[structure.formulation]
     first_contact = _first_contact_index(n)
+    num_state = 3 * (n + 1)
+    torques = x0[2 * num_state + 3 * n:3 * num_state + 3 * n].reshape(n + 1, 3)
     for k in range(n + 1):
-        surfaces = stance_surfaces(sequence, schedule.stances[schedule.stance_of_step[k]])
-        for j, surface in enumerate(surfaces[:slots]):
-            force_local = surface.rotation.T @ (-gravity_unit / len(surfaces))
-            index = first_contact + per_slot * (slots * k + j)
-            if structure.formulation == 'span':
-                x0[index:index + per_slot] = max(force_local[2], 1e-3) / per_slot
-            else:
-                x0[index:index + 3] = force_local
+        count = min(len(schedule.stances[schedule.stance_of_step[k]]), slots)
+        if count == 0:
+            continue
+        begin = per_slot * slots * k
+        matrix = blocks[:, begin:begin + per_slot * count]
+        wrench = np.concatenate([forces[k], torques[k]])
+        if structure.formulation == 'span':
+            values, _ = nnls(matrix, -wrench)
+        else:
+            values = np.linalg.lstsq(matrix, -wrench, rcond=None)[0]
+        x0[first_contact + begin:first_contact + begin + per_slot * count] = values
 
 
 def _classify_failure(return_status: str) -> str:

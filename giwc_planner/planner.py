@@ -23,12 +23,14 @@ the same way.
 
 from collections import OrderedDict
 import time
-from typing import Dict, Optional
+from typing import Dict, Optional, Sequence
 
 import numpy as np
 
-from .checks import compute_height_band, find_static_com
-from .exceptions import ContactError, InfeasibleStanceError
+from .checks import (compute_contact_wrench, compute_height_band,
+                     compute_realizability_residual, find_static_com,
+                     REALIZABILITY_TOLERANCE)
+from .exceptions import ContactError, InfeasibleStanceError, OcpFailed
 from .giwc import GiwcCache
 from .ocp import (build_ocp_data, compute_default_start, compute_face_width, compute_margins,
                   extract_trajectory, OcpStructure, Plan, solve_ocp)
@@ -76,9 +78,23 @@ class Planner:
         return compute_stance_schedule(sequence, self.settings.dt, self.settings.allow_flight,
                                        self.settings.max_steps)
 
-    def check_static(self, sequence: ContactSequence, schedule: StanceSchedule):
+    def check_static(self, sequence: ContactSequence, schedule: StanceSchedule,
+                     stances: Optional[Sequence[int]] = None):
         """
         Reject stances that cannot hold the robot statically anywhere in their height band.
+
+        A brief stance may be crossed dynamically even so (the CoM need not stop over it),
+        so :meth:`plan` checks the final stance, where the robot must stand, before solving,
+        and every stance only to explain a failed solve.
+
+        Parameters
+        ----------
+        sequence : ContactSequence
+            The sequence.
+        schedule : StanceSchedule
+            Its schedule.
+        stances : sequence of int, optional
+            Stance indices to check (default: all).
 
         Raises
         ------
@@ -87,7 +103,9 @@ class Planner:
 
         """
         settings = self.settings
-        for index, stance in enumerate(schedule.stances):
+        indices = range(len(schedule.stances)) if stances is None else stances
+        for index in indices:
+            stance = schedule.stances[index]
             surfaces = stance_surfaces(sequence, stance)
             if not surfaces:
                 continue
@@ -99,6 +117,37 @@ class Planner:
                     f'stance {index} (from t = {step * settings.dt:.2f} s, contacts {names}) '
                     f'cannot hold the robot statically at any CoM height in '
                     f'[{z_min:.2f}, {z_max:.2f}] m', index)
+
+    def check_goal(self, sequence: ContactSequence, schedule: StanceSchedule):
+        """
+        Reject a goal where the final stance cannot hold the robot at rest.
+
+        Raises
+        ------
+        InfeasibleStanceError
+            With reason ``'goal_not_static'``.
+
+        """
+        index = len(schedule.stances) - 1
+        surfaces = stance_surfaces(sequence, schedule.stances[index])
+        wrench = compute_contact_wrench(sequence.goal, np.zeros(3), self.settings.mass,
+                                        self.settings.gravity)
+        residual = compute_realizability_residual(surfaces, wrench)
+        if residual > REALIZABILITY_TOLERANCE:
+            raise InfeasibleStanceError(
+                f'the goal {np.round(sequence.goal, 3).tolist()} m is not a static balance '
+                f'of the final stance {index} (contact-force residual {residual:.3g}): the '
+                'robot could not stand there', index, 'goal_not_static')
+
+    def _explain_failure(self, sequence: ContactSequence, schedule: StanceSchedule,
+                         failure: OcpFailed):
+        """Name a statically impossible stance as the likely cause of a failed solve."""
+        try:
+            self.check_static(sequence, schedule)
+        except InfeasibleStanceError as culprit:
+            raise InfeasibleStanceError(
+                f'{culprit}; IPOPT: {failure.return_status}', culprit.stance_index,
+                culprit.reason) from failure
 
     def _is_statically_feasible(self, surfaces, z_min: float, z_max: float) -> bool:
         """Run (or recall) the static-equilibrium LP; the answer is translation invariant."""
@@ -161,7 +210,8 @@ class Planner:
         """
         settings = self.settings
         schedule = self.compute_schedule(sequence)
-        self.check_static(sequence, schedule)
+        self.check_static(sequence, schedule, [len(schedule.stances) - 1])
+        self.check_goal(sequence, schedule)
         if start is None:
             start = sequence.start
         if start is None:
@@ -187,7 +237,11 @@ class Planner:
                               stance_faces)
         warm = self._warm.get(structure.key()) if warm_start and settings.warm_start else None
         solve_start = time.perf_counter()
-        solution, stats = solve_ocp(structure, data, schedule, settings, warm)
+        try:
+            solution, stats = solve_ocp(structure, data, schedule, settings, warm)
+        except OcpFailed as failure:
+            self._explain_failure(sequence, schedule, failure)
+            raise
         solve_time = time.perf_counter() - solve_start
         self._warm[structure.key()] = solution
         positions, velocities, accelerations = extract_trajectory(solution, schedule.num_steps)

@@ -163,14 +163,26 @@ def test_statically_infeasible_stance_is_named():
     assert info.value.stance_index == 0 and info.value.reason == 'static_infeasible'
 
 
-def test_goal_outside_support_fails_with_a_location():
-    """A goal the robot cannot stand at fails with a status word and the culprit family."""
+def test_goal_outside_support_is_rejected_before_solving():
+    """A goal the final stance cannot hold at rest is rejected with 'goal_not_static'."""
     sequence = _one_foot_sequence([0.5, 0.0, 0.65])
-    with pytest.raises(OcpFailed) as info:
+    with pytest.raises(InfeasibleStanceError, match='not a static balance') as info:
         Planner().plan(sequence)
+    assert info.value.reason == 'goal_not_static' and info.value.stance_index == 0
+
+
+def test_too_fast_schedule_fails_with_a_location():
+    """A 1 m jump between feet in 0.1 s fails with a status word, a family and a step."""
+    near = make_surface([0.0, 0.0, 0.0], name='near')
+    far = make_surface([0.0, 1.0, 0.0], name='far')
+    sequence = ContactSequence((ContactPhase(near, 0.0, 0.5), ContactPhase(far, 0.5, 1.0)),
+                               goal=[0.0, 1.0, 0.65], start=[0.0, 0.0, 0.65])
+    with pytest.raises(OcpFailed) as info:
+        Planner(DEFAULTS.with_overrides({'max_iter': 200})).plan(sequence)
     assert info.value.status in ('infeasible', 'max_iterations', 'solver_error')
-    assert info.value.worst['family'] in ('giwc', 'balance', 'dynamics', 'wrench', 'boundary')
-    assert info.value.worst['step'] >= 0
+    worst = info.value.worst
+    assert worst['family'] != 'none' and worst['step'] >= 0 and worst['stance'] in (0, 1)
+    assert f'step {worst["step"]}' in str(info.value)
 
 
 def test_iteration_limit_is_reported():
