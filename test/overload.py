@@ -100,7 +100,7 @@ def run_overload(client: Client, node: NodeProcess, burst: int = 200, burst_s: f
         poses, dims = encode_sequence_messages(sequence, stamp_ns, 'world')
         client.publish_sequence(poses, dims)
         sent_at[str(stamp_ns)] = time.monotonic()
-        goals[str(stamp_ns)] = list(sequence.goal)
+        goals[str(stamp_ns)] = [float(v) for v in sequence.goal]
         report.sent += 1
         report.last_stamp = stamp_ns
 
