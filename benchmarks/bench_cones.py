@@ -22,12 +22,9 @@ cache). Targets: double support < 5 ms median, 4-contact < 50 ms median. Usage::
 """
 
 import argparse
-import datetime
-from importlib import metadata
 import json
 import math
 import os
-import platform
 import sys
 import time
 
@@ -36,7 +33,8 @@ import numpy as np
 # Run from a source checkout without installing: the package root is this file's parent.
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from giwc_planner.contact import make_surface  # noqa: E402, I100
+from giwc_planner.benchmark import build_machine_header  # noqa: E402, I100
+from giwc_planner.contact import make_surface  # noqa: E402
 from giwc_planner.exceptions import ConeError  # noqa: E402
 from giwc_planner.giwc import compute_giwc  # noqa: E402
 
@@ -137,27 +135,10 @@ def time_stance(surfaces, repeats):
     }
 
 
-def read_cpu_model():
-    """Return the CPU model name from /proc/cpuinfo, or platform.processor()."""
-    try:
-        with open('/proc/cpuinfo', encoding='utf-8') as cpuinfo:
-            for line in cpuinfo:
-                if line.startswith('model name'):
-                    return line.split(':', 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or 'unknown'
-
-
 def build_header(repeats):
     """Return the report header: date, CPU, versions and settings."""
     return {
-        'date': datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds'),
-        'cpu': read_cpu_model(),
-        'cpu_count': os.cpu_count(),
-        'python': platform.python_version(),
-        'numpy': np.__version__,
-        'pycddlib': metadata.version('pycddlib'),
+        **build_machine_header(),
         'repeats': repeats,
         'targets_median_s': {str(k): v for k, v in TARGETS.items()},
     }

@@ -121,17 +121,24 @@ def read_ipopt_info() -> Dict[str, str]:
     return {'version': match.group(1), 'linear_solver': match.group(2)}
 
 
-def build_header(args: argparse.Namespace) -> Dict[str, object]:
-    """Return the report header: date, machine, versions, options and targets."""
+def build_machine_header() -> Dict[str, object]:
+    """Return what every benchmark report starts with: date, CPU and library versions."""
     return {
         'date': datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds'),
         'cpu': read_cpu_model(),
         'cpu_count': os.cpu_count(),
         'python': platform.python_version(),
         'numpy': np.__version__,
+        'pycddlib': metadata.version('pycddlib'),
+    }
+
+
+def build_header(args: argparse.Namespace) -> Dict[str, object]:
+    """Return the report header: date, machine, versions, options and targets."""
+    return {
+        **build_machine_header(),
         'casadi': ca.__version__,
         'scipy': metadata.version('scipy'),
-        'pycddlib': metadata.version('pycddlib'),
         'ipopt': read_ipopt_info(),
         'planner_settings': DEFAULTS.to_dict(),
         'planner_ipopt_options': {'print_level': 0, 'max_iter': DEFAULTS.max_iter,

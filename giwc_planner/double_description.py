@@ -58,6 +58,19 @@ def _rows_to_vectors(matrix, rays_only: bool = False) -> np.ndarray:
     return np.array(vectors, dtype=float)
 
 
+def _convert(rows, rep_type, arithmetic: str, what: str):
+    """Run cddlib's double description on ``rows``; return the other representation."""
+    backend = cdd.gmp if arithmetic == 'exact' else cdd
+    try:
+        polyhedron = backend.polyhedron_from_matrix(
+            backend.matrix_from_array(rows, rep_type=rep_type))
+        if rep_type == cdd.RepType.GENERATOR:
+            return backend.copy_inequalities(polyhedron)
+        return backend.copy_generators(polyhedron)
+    except RuntimeError as err:
+        raise ConeError(f'cddlib ({arithmetic}) failed on {what}: {err}') from err
+
+
 def compute_integer_generators(generators: np.ndarray, bits: int = EXACT_BITS) -> np.ndarray:
     """
     Scale each generator to unit max-norm and round it to an integer vector.
@@ -109,16 +122,9 @@ def compute_face_from_span(generators: np.ndarray, arithmetic: str = 'float') ->
     n, k = generators.shape
     if arithmetic == 'exact':
         rows = [[0] + [int(v) for v in column] for column in generators.T]
-        backend = cdd.gmp
     else:
         rows = np.hstack([np.zeros((k, 1)), generators.T])
-        backend = cdd
-    try:
-        matrix = backend.matrix_from_array(rows, rep_type=cdd.RepType.GENERATOR)
-        polyhedron = backend.polyhedron_from_matrix(matrix)
-        inequalities = backend.copy_inequalities(polyhedron)
-    except RuntimeError as err:
-        raise ConeError(f'cddlib ({arithmetic}) failed on a {n}x{k} span: {err}') from err
+    inequalities = _convert(rows, cdd.RepType.GENERATOR, arithmetic, f'a {n}x{k} span')
     # cdd row [0, h] means h @ x >= 0, that is -h @ x <= 0.
     faces = -_rows_to_vectors(inequalities).reshape(-1, n)
     # The row [1, 0, ..., 0] (1 >= 0) may appear for cones; it carries no constraint.
@@ -150,16 +156,9 @@ def compute_span_from_face(faces: np.ndarray, arithmetic: str = 'float') -> np.n
     m, n = faces.shape
     if arithmetic == 'exact':
         rows = [[0] + [Fraction(-float(v)) for v in row] for row in faces]
-        backend = cdd.gmp
     else:
         rows = np.hstack([np.zeros((m, 1)), -faces])
-        backend = cdd
-    try:
-        matrix = backend.matrix_from_array(rows, rep_type=cdd.RepType.INEQUALITY)
-        polyhedron = backend.polyhedron_from_matrix(matrix)
-        generators = backend.copy_generators(polyhedron)
-    except RuntimeError as err:
-        raise ConeError(f'cddlib ({arithmetic}) failed on a {m}x{n} face form: {err}') from err
+    generators = _convert(rows, cdd.RepType.INEQUALITY, arithmetic, f'a {m}x{n} face form')
     return _rows_to_vectors(generators, rays_only=True).reshape(-1, n).T
 
 

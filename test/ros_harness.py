@@ -22,6 +22,7 @@ outputs, and every wait it offers is bounded. :func:`replay_bag` publishes the m
 contact-sequence bag (``test/data/<scenario>/``), optionally re-stamped.
 """
 
+from contextlib import contextmanager
 import os
 from pathlib import Path
 import random
@@ -397,6 +398,17 @@ class Client:
         finally:
             self.node.destroy_subscription(subscription)
         return received
+
+
+@contextmanager
+def connected_client(node: NodeProcess, domain_id: int, name: str = 'giwc_test_client'):
+    """Yield a :class:`Client` that discovered ``node``; close it afterwards."""
+    client = Client(domain_id, name)
+    try:
+        assert client.wait_for_node(), f'planner_node not discovered:\n{node.log_text()}'
+        yield client
+    finally:
+        client.close()
 
 
 # -------------------------------------------------------------------- bags

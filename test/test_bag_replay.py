@@ -31,7 +31,7 @@ from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 import numpy as np
 import pytest
-from ros_harness import bag_mcap_path, Client, DATA_DIR, NodeProcess, replay_bag
+from ros_harness import bag_mcap_path, connected_client, DATA_DIR, NodeProcess, replay_bag
 from ros_harness import wait_for_bag
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import get_typestore, Stores
@@ -56,12 +56,8 @@ def node(tmp_path_factory, domain_id):
 @pytest.fixture(scope='module')
 def client(node, domain_id):
     """Return a client that discovered the node."""
-    test_client = Client(domain_id, 'giwc_bag_replay')
-    try:
-        assert test_client.wait_for_node(), f'planner_node not discovered:\n{node.log_text()}'
+    with connected_client(node, domain_id, 'giwc_bag_replay') as test_client:
         yield test_client
-    finally:
-        test_client.close()
 
 
 @pytest.fixture(scope='module')

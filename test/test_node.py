@@ -34,7 +34,8 @@ from mcap.reader import make_reader
 from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
-from ros_harness import bag_mcap_path, Client, NodeProcess, read_bag, wait_for_bag
+from ros_harness import bag_mcap_path, Client, connected_client, NodeProcess, read_bag
+from ros_harness import wait_for_bag
 
 MAX_SURFACES = 10
 PAIRING_TIMEOUT_S = 1.0
@@ -58,12 +59,8 @@ def node(tmp_path_factory, domain_id):
 @pytest.fixture(scope='module')
 def client(node, domain_id):
     """Return a client that discovered the node."""
-    test_client = Client(domain_id, 'giwc_test_node')
-    try:
-        assert test_client.wait_for_node(), f'planner_node not discovered:\n{node.log_text()}'
+    with connected_client(node, domain_id, 'giwc_test_node') as test_client:
         yield test_client
-    finally:
-        test_client.close()
 
 
 def encode(name, stamp_ns, **changes):

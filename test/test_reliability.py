@@ -31,7 +31,7 @@ from giwc_planner.scenarios import load_scenario
 from mcap.reader import make_reader
 from overload import run_overload
 import pytest
-from ros_harness import bag_mcap_path, Client, NodeProcess, read_bag, wait_for_bag
+from ros_harness import bag_mcap_path, connected_client, NodeProcess, read_bag, wait_for_bag
 
 pytestmark = pytest.mark.ros
 
@@ -41,12 +41,10 @@ def node_and_client(tmp_path, domain_id, request):
     """Start a node with the test's parameters and a client; stop both afterwards."""
     parameters = getattr(request, 'param', {})
     node = NodeProcess(tmp_path, domain_id, parameters).start()
-    client = Client(domain_id)
     try:
-        assert client.wait_for_node(), node.log_text()
-        yield node, client
+        with connected_client(node, domain_id) as client:
+            yield node, client
     finally:
-        client.close()
         node.stop()
 
 
