@@ -439,9 +439,10 @@ class _LatencyClient:
                                                RELIABLE_QOS)
         self.path_times: List[float] = []
         self.statuses: List[Dict[str, str]] = []
-        self.node.create_subscription(Path, 'com_path', self._path_callback, LATCHED_QOS)
-        self.node.create_subscription(DiagnosticArray, 'planner_status',
-                                      self._status_callback, RELIABLE_QOS)
+        self.path_subscription = self.node.create_subscription(
+            Path, 'com_path', self._path_callback, LATCHED_QOS)
+        self.status_subscription = self.node.create_subscription(
+            DiagnosticArray, 'planner_status', self._status_callback, RELIABLE_QOS)
 
     def _path_callback(self, message):
         self.path_times.append(time.perf_counter())
@@ -471,10 +472,12 @@ class _LatencyClient:
             if process.poll() is not None:
                 raise RuntimeError(f'planner_node exited with {process.returncode} before '
                                    'it was discovered')
+            # Matched endpoints on both sides (not just graph entries): until the node's
+            # com_path writer matched our reader, a plan arrives only later, as latched data.
             if self.poses.get_subscription_count() >= 1 \
                     and self.dims.get_subscription_count() >= 1 \
-                    and self.node.count_publishers('com_path') >= 1 \
-                    and self.node.count_publishers('planner_status') >= 1:
+                    and self.path_subscription.get_publisher_count() >= 1 \
+                    and self.status_subscription.get_publisher_count() >= 1:
                 self.spin(0.5)  # let the reverse direction match as well
                 return time.perf_counter() - start
             self.spin(0.05)

@@ -39,7 +39,7 @@ from nav_msgs.msg import Odometry, Path
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray
@@ -428,7 +428,10 @@ def main(args=None):
     node = None
     try:
         node = PlannerNode()
-        executor = MultiThreadedExecutor(num_threads=2)
+        # Callbacks only convert and queue (plans run on the node's worker thread), so one
+        # executor thread suffices; with rclpy's MultiThreadedExecutor, messages arriving
+        # back to back waited up to a second for their callback.
+        executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
     except KeyboardInterrupt:

@@ -64,6 +64,8 @@ class OverloadReport:
             peak_rss_mb=self.peak_rss_mb,
             rss_first_mb=self.rss_mb[0] if self.rss_mb else 0.0,
             rss_last_mb=self.rss_mb[-1] if self.rss_mb else 0.0,
+            rss_quartiles_mb=[self.rss_mb[int(q * (len(self.rss_mb) - 1))]
+                              for q in (0.25, 0.5, 0.75)] if self.rss_mb else [],
             accept_latency_median_s=latencies[len(latencies) // 2] if latencies else None,
             accept_latency_max_s=latencies[-1] if latencies else None)
         return values
