@@ -23,6 +23,9 @@ planner_node:
     tol: 1.0e-6
     constraint_tolerance: 1.0e-5
     linear_solver: mumps
+    mu_strategy: monotone           # monotone | adaptive
+    mumps_pivot_order: 0            # 0 AMD (fastest here), 6 QAMD, 7 automatic
+    mumps_scaling: 0                # 0 none (the problem is scaled), 77 automatic
     warm_start: true
     # Node only
     frame_id: world                 # planning frame: incoming PoseArrays must use it

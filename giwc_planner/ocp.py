@@ -299,8 +299,11 @@ class OcpStructure:
             'ipopt.max_iter': settings.max_iter, 'ipopt.tol': settings.tol,
             'ipopt.max_wall_time': settings.max_wall_time,
             'ipopt.linear_solver': settings.linear_solver,
-            'ipopt.mu_strategy': 'monotone',
+            'ipopt.mu_strategy': settings.mu_strategy,
         }
+        if settings.linear_solver == 'mumps':
+            self._options.update({'ipopt.mumps_pivot_order': settings.mumps_pivot_order,
+                                  'ipopt.mumps_scaling': settings.mumps_scaling})
         self.solver = _create_solver('com_ocp', self._nlp, self._options)
         self._warm_solver = None
         self.num_x = x.shape[0]
