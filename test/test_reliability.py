@@ -76,7 +76,8 @@ def test_burst_and_stream_keep_the_node_responsive(node_and_client):
     assert 0 < report.planned < report.sent
     assert report.coalesced + report.superseded > 0
     assert summary['accept_latency_median_s'] < 0.5, summary
-    assert summary['rss_last_mb'] - summary['rss_first_mb'] < 40.0, summary
+    # After the first quarter (caches and DDS buffers warm up) the node's memory is flat.
+    assert summary['rss_last_mb'] - summary['rss_quartiles_mb'][0] < 15.0, summary
 
 
 @pytest.mark.parametrize('signum', [signal.SIGINT, signal.SIGTERM], ids=['SIGINT', 'SIGTERM'])
