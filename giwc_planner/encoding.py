@@ -642,7 +642,8 @@ def check_pose_arrays(positions: Any, quaternions: Any,
         if bad.size:
             raise EncodingError(
                 f'not finite: pose {int(bad[0])} {label} is {array[bad[0]].tolist()}')
-    norms = np.linalg.norm(quaternions, axis=1)
+    with np.errstate(over='ignore'):  # a huge component gives norm inf: rejected below
+        norms = np.linalg.norm(quaternions, axis=1)
     bad = np.nonzero(np.abs(norms - 1.0) > QUATERNION_NORM_TOLERANCE)[0]
     if bad.size:
         raise EncodingError(

@@ -367,18 +367,17 @@ def test_bad_writes_raise(tmp_path):
         assert recorder.message_count == 0
 
 
-@pytest.mark.skipif(hasattr(os, 'geteuid') and os.geteuid() == 0,
-                    reason='root ignores directory permissions')
 def test_unwritable_directory_raises(tmp_path):
-    """Creating a bag in a read-only directory raises RecordingError naming the path."""
-    locked = tmp_path / 'locked'
-    locked.mkdir()
-    locked.chmod(0o500)
-    try:
-        with pytest.raises(RecordingError, match='locked'):
-            recording.BagRecorder(str(locked / 'bag'))
-    finally:
-        locked.chmod(0o700)
+    """Creating a bag where even root may not write raises RecordingError naming the path."""
+    # Permission bits do not stop root; sysfs refuses new directories to everyone. Off
+    # Linux, a read-only directory stands in (effective for non-root users).
+    target = Path('/sys/giwc_planner_bag')
+    if not Path('/sys/kernel').is_dir():
+        locked = tmp_path / 'locked'
+        locked.mkdir(mode=0o500)
+        target = locked / 'bag'
+    with pytest.raises(RecordingError, match='giwc_planner_bag|locked'):
+        recording.BagRecorder(str(target))
 
 
 def test_existing_path_raises(tmp_path):
