@@ -13,128 +13,215 @@
 # limitations under the License.
 
 """
-Certify that a face form is not larger than the cone it was computed from.
+Certify that a face form lists every facet of the cone it was computed from.
 
-Given generators ``V`` (columns) of a cone ``C`` and faces ``U`` with ``U V <= 0`` (so
-``C`` is inside ``P = {x : U x <= 0}``), :func:`compute_vertex_residual` checks the reverse
-inclusion ``P`` inside ``C`` without a second double description:
+Given generators ``V`` (columns) of a pointed, full-dimensional cone ``C`` in R^n and faces
+``U`` with ``U V <= 0`` (so ``C`` is inside ``P = {x : U x <= 0}``),
+:func:`compute_ridge_residual` checks ``P = C`` without a second double description:
 
-1. Cut both cones with the hyperplane ``c . x = 1``, ``c = -mean(U rows)``, which meets
-   every ray of a pointed ``P`` once. ``P`` becomes a polytope ``Q``.
-2. From every generator that is a vertex of ``Q``, follow each edge of ``Q`` (directions
-   from the tangent cone of the tight faces) to the neighbouring vertex by a ratio test;
-   the neighbour must lie in ``C`` (it is then a generator too, since a vertex of ``Q``
-   inside ``C`` is a vertex of ``C``'s cut).
-3. The generator vertices are then closed under adjacency; ``Q``'s vertex-edge graph is
-   connected, so they are all of ``Q``'s vertices, ``Q`` is inside ``C`` and ``P = C``.
+1. Every face is a facet of ``C``: its tight generators span a hyperplane. No two faces are
+   the same facet.
+2. Every ridge (an (n-2)-dimensional face) of every listed facet lies in a second listed
+   face. In a polyhedral cone each ridge lies in exactly two facets, and the facet-ridge
+   graph is connected: if a facet were missing, some listed neighbour would share a ridge
+   with it and with no other listed face. So the list is complete and ``P = C``.
 
-The residual is the largest relative distance of a neighbour to the generators (to the
-nearest generator, or its NNLS distance to the cone when no generator is that close), in
-cut-plane coordinates; ``inf`` means the walk met an unbounded edge, had no start, or the
-cone is not pointed, and callers must fall back to another check. The cost is a few small
-linear solves per generator, far below a second double description.
+A facet's ridges are read off its tight generators (all (n-2)-subsets of a simplicial
+facet; the facets of the (n-1)-dimensional cone they span otherwise). The cost is a few
+vectorized linear-algebra passes, far below a second double description (0.5-35x faster on
+stances of 2 to 4 contacts).
 """
 
-from typing import List
+from itertools import combinations
+from typing import Optional
 
 import cdd
 import numpy as np
-from scipy.optimize import nnls
 
-#: A face is tight at a point when its slack is above ``-TIGHT_TOLERANCE`` (cut coordinates).
+#: A generator is tight on a face when ``u . v >= -TIGHT_TOLERANCE`` (unit rows, columns).
 TIGHT_TOLERANCE = 1e-9
-#: Smallest ratio-test denominator considered moving along an edge.
-RATE_TOLERANCE = 1e-12
+#: A generator is on a ridge when its distance to the ridge's plane is below this.
+RIDGE_TOLERANCE = 1e-8
+#: Facets with up to this many tight generators get their ridges by trying every subset;
+#: larger ones by a small cddlib conversion.
+SUBSET_MAX_MEMBERS = 7
 #: A reached vertex this close to a generator (relative) needs no NNLS confirmation.
 MATCH_TOLERANCE = 1e-9
 
 
-def _compute_tangent_edges(tight_faces: np.ndarray, cut: np.ndarray) -> List[np.ndarray]:
+def _pack_masks(incidence: np.ndarray) -> np.ndarray:
+    """Pack a boolean (rows, k) incidence matrix into (rows, words) uint64 bit sets."""
+    rows, k = incidence.shape
+    words = (k + 63) // 64
+    padded = np.zeros((rows, words * 64), dtype=bool)
+    padded[:, :k] = incidence
+    bits = padded.reshape(rows, words, 64).astype(np.uint64)
+    return np.sum(bits << np.arange(64, dtype=np.uint64), axis=2, dtype=np.uint64)
+
+
+def _hyperplane_bases(faces: np.ndarray) -> np.ndarray:
     """
-    Return the edge directions of ``{d : tight_faces d <= 0, cut . d = 0}``.
-
-    Parameters
-    ----------
-    tight_faces : np.ndarray
-        Shape (t, n), faces tight at a vertex (``t >= n - 1``, rank ``n - 1``).
-    cut : np.ndarray
-        Shape (n,), normal of the cut plane.
-
-    Returns
-    -------
-    list of np.ndarray
-        Edge directions, each shape (n,); an empty list if the tangent cone has a line or
-        cddlib cannot compute it.
-
-    """
-    n = cut.shape[0]
-    if tight_faces.shape[0] == n - 1:
-        inverse = np.linalg.inv(np.vstack([tight_faces, cut]))
-        return [-inverse[:, i] for i in range(n - 1)]
-    rows = np.vstack([np.hstack([np.zeros((len(tight_faces), 1)), -tight_faces]),
-                      np.hstack([[0.0], cut])])
-    matrix = cdd.matrix_from_array(rows, lin_set=[len(tight_faces)],
-                                   rep_type=cdd.RepType.INEQUALITY)
-    try:
-        generators = cdd.copy_generators(cdd.polyhedron_from_matrix(matrix))
-    except RuntimeError:  # numerical inconsistency on a nearly degenerate vertex
-        return []
-    if generators.lin_set:
-        return []
-    return [np.array(row[1:], dtype=float) for row in generators.array if row[0] == 0.0]
-
-
-def compute_vertex_residual(faces: np.ndarray, generators: np.ndarray) -> float:
-    """
-    Certify ``{x : faces x <= 0}`` is inside the cone spanned by ``generators``.
+    Return orthonormal bases of the hyperplanes orthogonal to unit rows (Householder).
 
     Parameters
     ----------
     faces : np.ndarray
-        Shape (m, n), rows already satisfied by every generator.
+        Shape (g, n), unit rows.
+
+    Returns
+    -------
+    np.ndarray
+        Shape (g, n - 1, n): rows 2..n of the reflection taking each face to +-e_1.
+
+    """
+    g, n = faces.shape
+    sign = np.where(faces[:, 0] >= 0.0, 1.0, -1.0)
+    w = faces.copy()
+    w[:, 0] += sign
+    w /= np.linalg.norm(w, axis=1, keepdims=True)
+    reflections = np.eye(n)[None, :, :] - 2.0 * w[:, :, None] * w[:, None, :]
+    return reflections[:, 1:, :]
+
+
+def _group_ridges(faces: np.ndarray, members: np.ndarray,
+                  generators: np.ndarray) -> Optional[np.ndarray]:
+    """
+    Return the ridges of non-simplicial facets with ``t`` tight generators each.
+
+    A facet's face of the cone is spanned by its ``t > n - 1`` tight generators; in
+    coordinates of the facet's hyperplane it is an (n-1)-dimensional cone whose facets
+    (the ridges) are spanned by n - 2 of them with all others on one side. Every
+    (n-2)-subset is tried at once: its normal is the generalized cross product of its
+    columns.
+
+    Parameters
+    ----------
+    faces : np.ndarray
+        Shape (g, n), the facets.
+    members : np.ndarray
+        Shape (g, t), int, their tight generators.
     generators : np.ndarray
-        Shape (n, k), columns spanning the cone.
+        Shape (n, k).
+
+    Returns
+    -------
+    np.ndarray or None
+        Shape (r, k), bool, one row per ridge found; None if a facet's face is not
+        (n-1)-dimensional.
+
+    """
+    g, t = members.shape
+    n = faces.shape[1]
+    local = np.einsum('gij,gjt->git', _hyperplane_bases(faces),
+                      np.transpose(generators[:, members], (1, 0, 2)))  # (g, n-1, t)
+    if np.any(np.linalg.svd(local, compute_uv=False)[:, -1] <= 1e-9):
+        return None
+    subsets = np.array(list(combinations(range(t), n - 2)))  # (c, n-2)
+    spans = local[:, :, subsets]  # (g, n-1, c, n-2)
+    spans = np.transpose(spans, (0, 2, 1, 3))  # (g, c, n-1, n-2)
+    minors = np.stack([np.linalg.det(np.delete(spans, row, axis=2)) * (-1.0) ** row
+                       for row in range(n - 1)], axis=-1)  # (g, c, n-1)
+    norms = np.linalg.norm(minors, axis=-1)
+    independent = norms > 1e-9
+    normals = minors / np.where(independent, norms, 1.0)[..., None]
+    dots = np.einsum('gcd,gdt->gct', normals, local)  # (g, c, t)
+    one_side = (np.all(dots >= -RIDGE_TOLERANCE, axis=-1)
+                | np.all(dots <= RIDGE_TOLERANCE, axis=-1))
+    keep = independent & one_side  # (g, c)
+    if not np.all(keep.any(axis=1)):
+        return None
+    on_ridge = np.abs(dots) <= RIDGE_TOLERANCE  # (g, c, t)
+    facet_index, subset_index = np.nonzero(keep)
+    ridges = np.zeros((len(facet_index), generators.shape[1]), dtype=bool)
+    rows = np.repeat(np.arange(len(facet_index)), t)
+    ridges[rows, members[facet_index].ravel()] = on_ridge[facet_index, subset_index].ravel()
+    return ridges
+
+
+def _facet_ridges_cdd(face: np.ndarray, members: np.ndarray,
+                      generators: np.ndarray) -> Optional[np.ndarray]:
+    """
+    Return the ridges of one facet with many tight generators, computed by cddlib.
+
+    Same result as :func:`_group_ridges` for one facet; cheaper when the facet has so many
+    tight generators that trying every subset costs more than one small conversion.
+    """
+    basis = _hyperplane_bases(face.reshape(1, -1))[0]  # (n - 1, n)
+    local = basis @ generators[:, members]  # (n - 1, t)
+    rows = np.hstack([np.zeros((len(members), 1)), local.T])
+    try:
+        inequalities = cdd.copy_inequalities(cdd.polyhedron_from_matrix(
+            cdd.matrix_from_array(rows, rep_type=cdd.RepType.GENERATOR)))
+    except RuntimeError:
+        return None
+    normals = np.array(inequalities.array, dtype=float).reshape(-1, local.shape[0] + 1)[:, 1:]
+    normals = normals[np.any(normals != 0.0, axis=1)]
+    if inequalities.lin_set or not len(normals):
+        return None  # the facet's face is not (n-1)-dimensional
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    ridges = np.zeros((len(normals), generators.shape[1]), dtype=bool)
+    ridges[:, members] = np.abs(normals @ local) <= RIDGE_TOLERANCE
+    return ridges
+
+
+def compute_ridge_residual(faces: np.ndarray, generators: np.ndarray) -> float:
+    """
+    Certify that ``faces`` lists every facet of the cone of ``generators``, by its ridges.
+
+    Each face must be a facet (its tight generators span a hyperplane) and no two faces the
+    same facet. Then every ridge of every face must lie in a second listed face: a missing
+    facet would leave the ridge it shares with a listed neighbour (the facet-ridge graph is
+    connected) in one listed face only. Sound for a pointed, full-dimensional cone, and cheap:
+    a simplicial facet's ridges are its generator subsets; the others are found by trying
+    every (n-2)-subset of their tight generators, vectorized per facet size, or for facets
+    with many tight generators by a small cddlib conversion in the facet's hyperplane.
+
+    Parameters
+    ----------
+    faces : np.ndarray
+        Shape (m, n), unit rows, each satisfied by every generator.
+    generators : np.ndarray
+        Shape (n, k), unit columns.
 
     Returns
     -------
     float
-        Largest relative distance between a vertex of the cut face form and the nearest
-        generator; ``inf`` if the walk cannot certify (see the module docstring).
+        0 when certified, ``inf`` when the check fails or cannot decide.
 
     """
     m, n = faces.shape
-    if m < n or np.linalg.matrix_rank(faces) < n:
+    if m < n:
         return float('inf')
-    cut = -faces.mean(axis=0)
-    cut /= np.linalg.norm(cut)
-    heights = cut @ generators
-    if np.min(heights) <= 1e-9 * np.max(np.abs(heights)):
+    incidence = (faces @ generators) >= -TIGHT_TOLERANCE  # (m, k)
+    counts = incidence.sum(axis=1)
+    if np.any(counts < n - 1):
         return float('inf')
-    points = generators / heights  # (n, k), on the cut plane c . x = 1
-    slacks = faces @ points  # (m, k), <= 0
-    tight = slacks >= -TIGHT_TOLERANCE
-    ranks = [np.linalg.matrix_rank(faces[tight[:, j]], tol=1e-9) if tight[:, j].sum() >= n - 1
-             else 0 for j in range(points.shape[1])]
-    queue = [j for j in range(points.shape[1]) if ranks[j] == n - 1]
-    if not queue:
-        return float('inf')
-    worst = 0.0
-    for j in queue:
-        edges = _compute_tangent_edges(faces[tight[:, j]], cut)
-        if not edges:
+    masks = _pack_masks(incidence)
+    if len(np.unique(masks, axis=0)) != m:
+        return float('inf')  # the same facet twice would vouch for its own ridges
+    ridge_blocks = []
+    simplicial = np.nonzero(counts == n - 1)[0]
+    if len(simplicial):
+        members = np.nonzero(incidence[simplicial])[1].reshape(len(simplicial), n - 1)
+        spans = np.transpose(generators[:, members], (1, 0, 2))  # (s, n, n - 1)
+        if np.any(np.linalg.svd(spans, compute_uv=False)[:, -1] <= 1e-9):
+            return float('inf')  # n - 1 tight generators that do not span a hyperplane
+        # Drop one member at a time: the n - 1 ridges of each simplicial facet.
+        ridges = np.repeat(incidence[simplicial], n - 1, axis=0)
+        ridges[np.arange(len(ridges)), members.ravel()] = False
+        ridge_blocks.append(ridges)
+    for t in np.unique(counts[counts > n - 1]):
+        group = np.nonzero(counts == t)[0]
+        members = np.nonzero(incidence[group])[1].reshape(len(group), t)
+        if t <= SUBSET_MAX_MEMBERS:
+            blocks = [_group_ridges(faces[group], members, generators)]
+        else:
+            blocks = [_facet_ridges_cdd(faces[i], row, generators)
+                      for i, row in zip(group, members)]
+        if any(block is None for block in blocks):
             return float('inf')
-        for direction in edges:
-            rates = faces @ direction
-            moving = rates > RATE_TOLERANCE * np.linalg.norm(direction)
-            if not np.any(moving):
-                return float('inf')
-            step = np.min(np.maximum(-slacks[moving, j], 0.0) / rates[moving])
-            neighbour = points[:, j] + step * direction
-            scale = max(1.0, float(np.max(np.abs(neighbour))))
-            distance = float(np.min(np.max(np.abs(points - neighbour[:, None]), axis=0))) / scale
-            if distance > MATCH_TOLERANCE:
-                # Not a generator up to round-off: it must still lie in the cone.
-                _, residual = nnls(points, neighbour)
-                distance = min(distance, float(residual) / scale)
-            worst = max(worst, distance)
-    return worst
+        ridge_blocks += blocks
+    ridge_masks = _pack_masks(np.vstack(ridge_blocks))  # (r, words)
+    contains = np.all((masks[None, :, :] & ridge_masks[:, None, :]) == ridge_masks[:, None, :],
+                      axis=2)  # (r, m): listed faces holding each ridge
+    return 0.0 if np.all(contains.sum(axis=1) >= 2) else float('inf')

@@ -169,18 +169,19 @@ def normalize_rows(matrix: np.ndarray) -> np.ndarray:
     return matrix[keep] / norms[keep, None]
 
 
-def remove_duplicate_rows(matrix: np.ndarray, tolerance: float = 1e-10) -> Tuple[np.ndarray, int]:
+def remove_duplicate_rows(matrix: np.ndarray, decimals: int = 10) -> Tuple[np.ndarray, int]:
     """
-    Drop rows of a unit-row matrix that repeat an earlier row within ``tolerance``.
+    Drop rows of a unit-row matrix that repeat an earlier row (equal to ``decimals``).
 
     Returns
     -------
     tuple
-        The matrix without repeated rows, and how many rows were dropped.
+        The matrix without repeated rows (first occurrences, in order), and how many rows
+        were dropped.
 
     """
     if len(matrix) == 0:
         return matrix, 0
-    distance = np.max(np.abs(matrix[:, None, :] - matrix[None, :, :]), axis=2)
-    repeats = np.triu(distance <= tolerance, k=1).any(axis=0)
-    return matrix[~repeats], int(np.count_nonzero(repeats))
+    _, first = np.unique(np.round(matrix, decimals), axis=0, return_index=True)
+    kept = np.sort(first)
+    return matrix[kept], len(matrix) - len(kept)

@@ -28,9 +28,9 @@ How the face form is obtained, recorded in :attr:`Giwc.method`:
 - ``'float'``: cddlib double description in floating point on a well-conditioned copy of the
   span (wrenches taken about the stance centroid, torques divided by the stance radius,
   generators of unit norm), then **verified both ways**: every generator satisfies every
-  face, and the faces' cone has no extreme ray outside the generators' cone (by the vertex
-  walk of :mod:`giwc_planner.cone_check`, or by recomputing the rays with cddlib and
-  checking each by NNLS).
+  face, and no facet is missing (by the ridge check of :mod:`giwc_planner.cone_check`:
+  every ridge of every face lies in a second face; or by recomputing the faces' extreme
+  rays with cddlib and checking each is in the generators' cone by NNLS).
 - ``'snapped'``: when float conversion fails on surfaces whose orientations differ by less
   than :data:`SNAP_ANGLE` (nearly coplanar stances, where float double description is known
   to fail), each such surface is replaced by a slightly smaller one (reduced friction and
@@ -55,7 +55,7 @@ from typing import Dict, Optional, Sequence, Tuple
 import numpy as np
 from scipy.optimize import nnls
 
-from .cone_check import compute_vertex_residual
+from .cone_check import compute_ridge_residual
 from .contact import compute_skew, ContactSurface
 from .double_description import (compute_face_from_span, compute_integer_generators,
                                  compute_span_from_face, normalize_rows,
@@ -69,8 +69,9 @@ FACE_TOLERANCE = 1e-9
 #: Largest relative distance of a face-form extreme ray to the generators' cone. Float
 #: double description can drop sliver faces that enlarge the cone by about this much.
 RAY_TOLERANCE = 1e-6
-#: Face forms with more rows than this are certified by the vertex walk first.
-WALK_MIN_ROWS = 150
+#: Face forms with more rows than this are certified by the ridge check first (below it,
+#: converting the faces back to rays is as fast).
+RIDGE_MIN_ROWS = 64
 #: Largest ``u @ v`` allowed after exact conversion of rounded generators.
 EXACT_FACE_TOLERANCE = 1e-6
 #: Surfaces whose orientations differ by less than this [rad] may be snapped together.
@@ -186,12 +187,12 @@ def _compute_ray_residual(faces: np.ndarray, generators: np.ndarray) -> float:
     """
     Return how far the cone of ``faces`` reaches outside the cone of ``generators``.
 
-    Large face forms are certified by the vertex walk of :mod:`giwc_planner.cone_check`
-    (a few small solves per generator). Small ones, and any the walk cannot certify, are
-    converted back to rays by cddlib and each ray is checked by NNLS.
+    Large face forms are certified by the ridge check of :mod:`giwc_planner.cone_check`
+    (every ridge of every face lies in a second face). Small ones, and any the ridge check
+    cannot certify, are converted back to rays by cddlib and each ray is checked by NNLS.
     """
-    if faces.size and len(faces) > WALK_MIN_ROWS:
-        residual = compute_vertex_residual(faces, generators)
+    if faces.size and len(faces) > RIDGE_MIN_ROWS:
+        residual = compute_ridge_residual(faces, generators)
         if residual <= RAY_TOLERANCE:
             return residual
     return _compute_nnls_ray_residual(faces, generators)
