@@ -119,8 +119,10 @@ def _group_ridges(faces: np.ndarray, members: np.ndarray,
     subsets = np.array(list(combinations(range(t), n - 2)))  # (c, n-2)
     spans = local[:, :, subsets]  # (g, n-1, c, n-2)
     spans = np.transpose(spans, (0, 2, 1, 3))  # (g, c, n-1, n-2)
-    minors = np.stack([np.linalg.det(np.delete(spans, row, axis=2)) * (-1.0) ** row
-                       for row in range(n - 1)], axis=-1)  # (g, c, n-1)
+    # Generalized cross product: component j is (-1)^j times the minor without row j.
+    keep_rows = np.array([[r for r in range(n - 1) if r != row] for row in range(n - 1)])
+    signs = (-1.0) ** np.arange(n - 1)
+    minors = np.linalg.det(spans[:, :, keep_rows, :]) * signs  # (g, c, n-1)
     norms = np.linalg.norm(minors, axis=-1)
     independent = norms > 1e-9
     normals = minors / np.where(independent, norms, 1.0)[..., None]
