@@ -244,14 +244,25 @@ def _certify_inside(original: ContactSurface, candidate: ContactSurface) -> floa
     return float(np.max(faces @ generators))
 
 
+def _shrunk(surface: ContactSurface, rotation: np.ndarray, shrink: float) -> ContactSurface:
+    """Return ``surface`` with ``rotation`` and size and friction scaled by ``1 - shrink``."""
+    return ContactSurface(center=surface.center, rotation=rotation,
+                          length=surface.length * (1.0 - shrink),
+                          width=surface.width * (1.0 - shrink), mu=surface.mu * (1.0 - shrink),
+                          friction_model=surface.friction_model, name=surface.name)
+
+
 def snap_surfaces(surfaces: Sequence[ContactSurface],
                   max_angle: float = SNAP_ANGLE) -> Tuple[list, str]:
     """
     Give nearly parallel surfaces exactly equal orientations, conservatively.
 
-    Each surface whose orientation is within ``max_angle`` of an earlier (kept) surface
-    takes that surface's rotation, with friction and size shrunk until every generator of
-    its new cone satisfies its original exact face form (the certificate).
+    Surfaces within ``max_angle`` of an earlier one (the group's leader) take the leader's
+    rotation. Every surface of the group, the leader too, is shrunk by one common factor in
+    size and friction, grown until each new cone's generators satisfy the surface's original
+    exact face form (the certificate). The common factor keeps edges that were aligned
+    exactly aligned: a slightly smaller copy beside an aligned one would be the nearly
+    degenerate case again.
 
     Parameters
     ----------
@@ -272,37 +283,41 @@ def snap_surfaces(surfaces: Sequence[ContactSurface],
         If no shrink factor yields a certificate.
 
     """
+    leaders = list(range(len(surfaces)))
+    for index, surface in enumerate(surfaces):
+        for earlier in range(index):
+            angle = compute_rotation_angle(surfaces[earlier].rotation, surface.rotation)
+            if leaders[earlier] == earlier and 0.0 < angle < max_angle:
+                leaders[index] = earlier
+                break
     result = list(surfaces)
     notes = []
-    for index, surface in enumerate(surfaces):
-        for leader in result[:index]:
-            angle = compute_rotation_angle(leader.rotation, surface.rotation)
-            if angle == 0.0 or angle >= max_angle:
-                continue
-            radius = float(np.hypot(surface.half_length, surface.half_width))
-            # First guess: a quarter of a first-order bound on how far friction edges and
-            # corners move; the certificate decides, doubling the shrink until it holds.
-            bound = 2.0 * angle * (1.0 + surface.pyramid_mu ** 2) / surface.pyramid_mu \
-                + 2.0 * angle * radius / min(surface.half_length, surface.half_width)
-            shrink = max(SNAP_MIN_SHRINK, 0.25 * bound)
-            for _ in range(SNAP_ATTEMPTS):
-                if shrink >= 1.0:
-                    break
-                candidate = ContactSurface(
-                    center=surface.center, rotation=leader.rotation,
-                    length=surface.length * (1.0 - shrink), width=surface.width * (1.0 - shrink),
-                    mu=surface.mu * (1.0 - shrink), friction_model=surface.friction_model,
-                    name=surface.name)
-                certificate = _certify_inside(surface, candidate)
-                if certificate <= SNAP_TOLERANCE:
-                    result[index] = candidate
-                    notes.append(f'surface {index} snapped by {angle:.2e} rad, shrunk by '
-                                 f'{shrink:.2e} (certificate {certificate:.1e})')
-                    break
-                shrink *= 1.5
-            else:
-                raise ConeError(f'surface {index}: no certified snap for angle {angle:.3g} rad')
-            break
+    for leader in sorted(set(leaders)):
+        group = [i for i, lead in enumerate(leaders) if lead == leader]
+        if len(group) == 1:
+            continue
+        rotation = surfaces[leader].rotation
+        angle = max(compute_rotation_angle(rotation, surfaces[i].rotation) for i in group)
+        # First guess: a quarter of a first-order bound on how far friction edges and
+        # corners move; the certificates decide, growing the shrink until all hold.
+        bound = max(2.0 * angle * (1.0 + s.pyramid_mu ** 2) / s.pyramid_mu
+                    + 2.0 * angle * np.hypot(s.half_length, s.half_width)
+                    / min(s.half_length, s.half_width) for s in (surfaces[i] for i in group))
+        shrink = max(SNAP_MIN_SHRINK, 0.25 * bound)
+        for _ in range(SNAP_ATTEMPTS):
+            if shrink >= 1.0:
+                break
+            candidates = {i: _shrunk(surfaces[i], rotation, shrink) for i in group}
+            certificate = max(_certify_inside(surfaces[i], candidates[i]) for i in group)
+            if certificate <= SNAP_TOLERANCE:
+                for i in group:
+                    result[i] = candidates[i]
+                notes.append(f'surfaces {group} snapped by up to {angle:.2e} rad, shrunk by '
+                             f'{shrink:.2e} (certificate {certificate:.1e})')
+                break
+            shrink *= 1.5
+        else:
+            raise ConeError(f'surfaces {group}: no certified snap for {angle:.3g} rad')
     return result, '; '.join(notes)
 
 
