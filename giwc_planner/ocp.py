@@ -168,21 +168,28 @@ def compute_default_start(sequence: ContactSequence, schedule: StanceSchedule,
     return np.array([centers[:, 0].mean(), centers[:, 1].mean(), floor + height])
 
 
-def _block_diagonal_parameter(name: str, blocks: int, rows: int, cols: int):
+def _blocks_parameter(name: str, block_rows: np.ndarray, num_row_blocks: int, rows: int,
+                      cols: int):
     """
-    Return a sparse block-diagonal MX of ``blocks`` dense ``rows x cols`` blocks.
+    Return a sparse MX of dense ``rows x cols`` blocks and the symbol of its nonzeros.
 
-    Its nonzeros, in CasADi's column-major order, are the returned symbol: block by block,
-    each block column-major (``np.ravel(order='F')``).
+    Block ``b`` sits in block row ``block_rows[b]`` and block column ``b``. In CasADi's
+    column-major nonzero order every column belongs to one block, so the nonzeros are block
+    by block, each block column-major (``np.ravel(order='F')``).
     """
-    row_index, col_index = [], []
-    for block in range(blocks):
-        for col in range(cols):
-            row_index += range(block * rows, (block + 1) * rows)
-            col_index += [block * cols + col] * rows
-    sparsity = ca.Sparsity.triplet(blocks * rows, blocks * cols, row_index, col_index)
+    block_rows = np.asarray(block_rows)
+    num_blocks = len(block_rows)
+    col_index = np.repeat(np.arange(num_blocks * cols), rows)
+    row_index = (np.repeat(block_rows, cols)[:, None] * rows + np.arange(rows)).ravel()
+    sparsity = ca.Sparsity.triplet(num_row_blocks * rows, num_blocks * cols,
+                                   row_index.tolist(), col_index.tolist())
     values = ca.MX.sym(name, sparsity.nnz())
     return ca.MX(sparsity, values), values
+
+
+def _block_diagonal_parameter(name: str, blocks: int, rows: int, cols: int):
+    """Return a block-diagonal MX of ``blocks`` dense ``rows x cols`` blocks (see above)."""
+    return _blocks_parameter(name, np.arange(blocks), blocks, rows, cols)
 
 
 def _block_parameter(name: str, steps: int, slots: int, cols: int):
@@ -190,19 +197,9 @@ def _block_parameter(name: str, steps: int, slots: int, cols: int):
     Return a sparse MX mapping per-slot contact variables to per-step wrenches.
 
     Shape ``(6 steps, cols slots steps)``: block ``(k, slots k + j)`` is the dense
-    ``6 x cols`` map of slot ``j`` at step ``k``; nonzeros ordered as
-    ``blocks.ravel(order='F')`` for a ``(6, cols slots steps)`` array of the blocks side by
-    side.
+    ``6 x cols`` map of slot ``j`` at step ``k``.
     """
-    row_index, col_index = [], []
-    for step in range(steps):
-        for slot in range(slots):
-            for col in range(cols):
-                row_index += range(6 * step, 6 * step + 6)
-                col_index += [cols * (slots * step + slot) + col] * 6
-    sparsity = ca.Sparsity.triplet(6 * steps, cols * slots * steps, row_index, col_index)
-    values = ca.MX.sym(name, sparsity.nnz())
-    return ca.MX(sparsity, values), values
+    return _blocks_parameter(name, np.repeat(np.arange(steps), slots), steps, 6, cols)
 
 
 def _create_solver(name: str, nlp: Dict, options: Dict):
@@ -492,26 +489,29 @@ def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
     blocks = np.zeros((6, per_slot * slots * (n + 1)))
     faces = np.zeros((SURFACE_ROWS, 6 * slots * (n + 1)))
     first_contact = _first_contact_index(n)
+    per_phase = {}  # phase index -> (unit faces, local span, variables-to-world map)
     for k in range(n + 1):
-        surfaces = stance_surfaces(sequence, schedule.stances[schedule.stance_of_step[k]])
+        stance = schedule.stances[schedule.stance_of_step[k]]
         spans = []
         for j in range(slots):
             column = per_slot * (slots * k + j)
             index = first_contact + column
-            if j >= len(surfaces):
+            if j >= len(stance):
                 lbx[index:index + per_slot] = ubx[index:index + per_slot] = 0.0
                 continue
-            to_world = compute_surface_to_world(surfaces[j])
-            face = _normalize(compute_surface_face(surfaces[j]))
+            if stance[j] not in per_phase:
+                surface = sequence.phases[stance[j]].surface
+                to_world = compute_surface_to_world(surface)
+                span = compute_surface_span(surface) if structure.formulation == 'span' \
+                    else np.eye(6)
+                per_phase[stance[j]] = (_normalize(compute_surface_face(surface)), span,
+                                        to_world @ span)
+            face, span, block = per_phase[stance[j]]
             faces[:, 6 * (slots * k + j):6 * (slots * k + j + 1)] = face
+            blocks[:, column:column + per_slot] = block
             if structure.formulation == 'span':
-                span = compute_surface_span(surfaces[j])
-                blocks[:, column:column + per_slot] = to_world @ span
                 lbx[index:index + per_slot] = 0.0  # generator weights lambda >= 0
-                spans.append(span)
-            else:
-                blocks[:, column:column + per_slot] = to_world
-                spans.append(np.eye(6))
+            spans.append(span)
         unit_faces.append(faces[:, 6 * slots * k:6 * slots * (k + 1)])
         local_spans.append(spans)
     parameters.append(blocks.ravel(order='F'))

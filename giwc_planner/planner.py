@@ -84,8 +84,8 @@ class Planner:
         Reject stances that cannot hold the robot statically anywhere in their height band.
 
         A brief stance may be crossed dynamically even so (the CoM need not stop over it),
-        so :meth:`plan` checks the final stance, where the robot must stand, before solving,
-        and every stance only to explain a failed solve.
+        so :meth:`plan` checks before solving only that the robot can stand at the goal
+        (:meth:`check_goal`), and every stance only to explain a failed solve.
 
         Parameters
         ----------
@@ -125,7 +125,8 @@ class Planner:
         Raises
         ------
         InfeasibleStanceError
-            With reason ``'goal_not_static'``.
+            With reason ``'static_infeasible'`` when the final stance cannot hold the robot
+            anywhere in its band, else ``'goal_not_static'``.
 
         """
         index = len(schedule.stances) - 1
@@ -134,6 +135,7 @@ class Planner:
                                         self.settings.gravity)
         residual = compute_realizability_residual(surfaces, wrench)
         if residual > REALIZABILITY_TOLERANCE:
+            self.check_static(sequence, schedule, [index])  # the more basic reason first
             raise InfeasibleStanceError(
                 f'the goal {np.round(sequence.goal, 3).tolist()} m is not a static balance '
                 f'of the final stance {index} (contact-force residual {residual:.3g}): the '
@@ -210,7 +212,6 @@ class Planner:
         """
         settings = self.settings
         schedule = self.compute_schedule(sequence)
-        self.check_static(sequence, schedule, [len(schedule.stances) - 1])
         self.check_goal(sequence, schedule)
         if start is None:
             start = sequence.start
