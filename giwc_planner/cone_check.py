@@ -45,8 +45,6 @@ RIDGE_TOLERANCE = 1e-8
 #: Facets with up to this many tight generators get their ridges by trying every subset;
 #: larger ones by a small cddlib conversion.
 SUBSET_MAX_MEMBERS = 7
-#: A reached vertex this close to a generator (relative) needs no NNLS confirmation.
-MATCH_TOLERANCE = 1e-9
 
 
 def _pack_masks(incidence: np.ndarray) -> np.ndarray:

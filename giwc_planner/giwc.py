@@ -50,7 +50,7 @@ unverified cone is never returned.
 from collections import OrderedDict
 from dataclasses import dataclass
 import time
-from typing import Dict, Optional, Sequence, Tuple
+from typing import Dict, Sequence, Tuple
 
 import numpy as np
 from scipy.optimize import nnls
@@ -548,8 +548,3 @@ class GiwcCache:
         """Return hits (exact and up to a rigid motion), misses and size."""
         return {'hits': self.hits, 'relative_hits': self.relative_hits,
                 'misses': self.misses, 'size': len(self)}
-
-
-def find_cached(cache: Optional[GiwcCache], surfaces: Sequence[ContactSurface]) -> Giwc:
-    """Return the GIWC from ``cache`` when given, else compute it."""
-    return cache.get(surfaces) if cache is not None else compute_giwc(surfaces)

@@ -661,6 +661,7 @@ def solve_ocp(structure: OcpStructure, data: OcpData, schedule: StanceSchedule,
             f'IPOPT reported {return_status} but {worst["family"]} is violated by '
             f'{worst["violation"]:.3g} at step {worst["step"]}', 'not_verified',
             return_status, stats, worst)
+    stats['max_violation'] = max(worst['violation'], 0.0)
     return solution, stats
 
 

@@ -254,4 +254,5 @@ class Planner:
                     return_status=str(stats.get('return_status', '')),
                     iterations=int(stats.get('iter_count', 0)), cone_time_s=cone_time,
                     build_time_s=build_time, solve_time_s=solve_time,
-                    max_violation=0.0, cone_methods=methods, solution=solution)
+                    max_violation=float(stats['max_violation']), cone_methods=methods,
+                    solution=solution)

@@ -45,12 +45,8 @@ DT = 0.1
 @pytest.fixture(scope='module')
 def node(tmp_path_factory, domain_id):
     """Run one planner_node for the module."""
-    process = NodeProcess(tmp_path_factory.mktemp('bag_replay'), domain_id)
-    process.start()
-    try:
+    with NodeProcess(tmp_path_factory.mktemp('bag_replay'), domain_id) as process:
         yield process
-    finally:
-        process.stop()
 
 
 @pytest.fixture(scope='module')

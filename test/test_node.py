@@ -46,14 +46,10 @@ FRAME = 'world'
 @pytest.fixture(scope='module')
 def node(tmp_path_factory, domain_id):
     """Run one planner_node for the module."""
-    process = NodeProcess(tmp_path_factory.mktemp('node'), domain_id, {
-        'max_surfaces': MAX_SURFACES, 'pairing_timeout': PAIRING_TIMEOUT_S,
-        'com_state_timeout': COM_STATE_TIMEOUT_S})
-    process.start()
-    try:
+    with NodeProcess(tmp_path_factory.mktemp('node'), domain_id, {
+            'max_surfaces': MAX_SURFACES, 'pairing_timeout': PAIRING_TIMEOUT_S,
+            'com_state_timeout': COM_STATE_TIMEOUT_S}) as process:
         yield process
-    finally:
-        process.stop()
 
 
 @pytest.fixture(scope='module')

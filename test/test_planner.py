@@ -59,6 +59,7 @@ def test_plan_meets_boundary_conditions(name, formulation):
     """The plan converges, starts and ends where asked and stops with zero velocity."""
     scenario, _, plan = plan_of(name, formulation)
     assert plan.status == 'ok' and plan.return_status == 'Solve_Succeeded'
+    assert 0.0 <= plan.max_violation <= plan_of(name, formulation)[1].settings.constraint_tolerance
     np.testing.assert_allclose(plan.positions[0], scenario.sequence.start, atol=1e-9)
     np.testing.assert_allclose(plan.positions[-1], scenario.sequence.goal, atol=1e-9)
     np.testing.assert_allclose(plan.velocities[[0, -1]], 0.0, atol=1e-9)
