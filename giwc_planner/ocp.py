@@ -39,7 +39,7 @@ surface maps, bounds) are all parameters, so a new sequence with the same shape 
 
 from dataclasses import dataclass, field
 import time
-from typing import Dict, List, Optional, Sequence, Tuple
+from typing import Dict, List, Optional, Tuple
 
 import casadi as ca
 import numpy as np
@@ -50,8 +50,6 @@ from .schedule import ContactSequence, stance_surfaces, StanceSchedule
 from .settings import PlannerSettings
 from .wrench_cone import compute_surface_face, compute_surface_span, compute_surface_to_world
 
-#: Face rows are padded to a multiple of this, so similar stances share one solver.
-ROW_PADDING = 32
 #: Rows of the closed-form face form of one rectangle.
 SURFACE_ROWS = 16
 #: Generators of one rectangle's span form (4 corners x 4 pyramid edges).
@@ -168,27 +166,31 @@ def compute_default_start(sequence: ContactSequence, schedule: StanceSchedule,
     return np.array([centers[:, 0].mean(), centers[:, 1].mean(), floor + height])
 
 
-def _blocks_parameter(name: str, block_rows: np.ndarray, num_row_blocks: int, rows: int,
+def _blocks_parameter(name: str, block_rows: np.ndarray, num_row_blocks: int, rows,
                       cols: int):
     """
-    Return a sparse MX of dense ``rows x cols`` blocks and the symbol of its nonzeros.
+    Return a sparse MX of dense blocks and the symbol of its nonzeros.
 
-    Block ``b`` sits in block row ``block_rows[b]`` and block column ``b``. In CasADi's
+    Block ``b`` (``rows[b] x cols``, or ``rows x cols`` for an int) sits in block row
+    ``block_rows[b]`` and block column ``b``; block rows are stacked in order. In CasADi's
     column-major nonzero order every column belongs to one block, so the nonzeros are block
     by block, each block column-major (``np.ravel(order='F')``).
     """
     block_rows = np.asarray(block_rows)
-    num_blocks = len(block_rows)
-    col_index = np.repeat(np.arange(num_blocks * cols), rows)
-    row_index = (np.repeat(block_rows, cols)[:, None] * rows + np.arange(rows)).ravel()
-    sparsity = ca.Sparsity.triplet(num_row_blocks * rows, num_blocks * cols,
+    heights = np.broadcast_to(np.asarray(rows), (num_row_blocks,))
+    starts = np.concatenate([[0], np.cumsum(heights)])
+    row_index = np.concatenate([np.tile(starts[r] + np.arange(heights[r]), cols)
+                                for r in block_rows]).astype(int)
+    col_index = np.concatenate([np.repeat(b * cols + np.arange(cols), heights[r])
+                                for b, r in enumerate(block_rows)]).astype(int)
+    sparsity = ca.Sparsity.triplet(int(starts[-1]), len(block_rows) * cols,
                                    row_index.tolist(), col_index.tolist())
     values = ca.MX.sym(name, sparsity.nnz())
     return ca.MX(sparsity, values), values
 
 
-def _block_diagonal_parameter(name: str, blocks: int, rows: int, cols: int):
-    """Return a block-diagonal MX of ``blocks`` dense ``rows x cols`` blocks (see above)."""
+def _block_diagonal_parameter(name: str, blocks: int, rows, cols: int):
+    """Return a block-diagonal MX of dense ``rows x cols`` blocks (rows: int or per block)."""
     return _blocks_parameter(name, np.arange(blocks), blocks, rows, cols)
 
 
@@ -220,22 +222,26 @@ class OcpStructure:
     num_steps : int
         Horizon ``N``.
     formulation : str
-        ``'face'`` or ``'contact_wrench'``.
+        ``'face'``, ``'contact_wrench'`` or ``'span'``.
     width : int
-        Face rows per step (``'face'``) or contact slots per step (``'contact_wrench'``).
+        Contact slots per step (per-contact formulations); 0 for ``'face'``.
     velocity_axis : bool
         Whether ``v . axis >= 0`` rows exist.
     settings : PlannerSettings
         Solver options (iterations, time limit, tolerance, linear solver).
+    face_rows : tuple of int, optional
+        GIWC face rows of each step (``'face'``): exactly the stance's rows, no padding (a
+        padded row with infinite bounds still costs IPOPT as much as a real one).
 
     """
 
     def __init__(self, num_steps: int, formulation: str, width: int, velocity_axis: bool,
-                 settings: PlannerSettings):
+                 settings: PlannerSettings, face_rows: Optional[Tuple[int, ...]] = None):
         start = time.perf_counter()
         self.num_steps = num_steps
         self.formulation = formulation
         self.width = width
+        self.face_rows = tuple(face_rows) if face_rows is not None else ()
         self.velocity_axis = velocity_axis
         n = num_steps
         slots = 0 if formulation == 'face' else width
@@ -265,17 +271,20 @@ class OcpStructure:
             ca.vec(velocities[:, 1:] - velocities[:, :-1] - dt * accelerations),
             ca.vec(torques - ca.cross(positions, forces)),
         ]
-        self.families = [('dynamics', 6 * n), ('wrench', 3 * (n + 1))]
+        steps = np.arange(n + 1)
+        # Constraint families with the step of each of their rows.
+        self.families = [('dynamics', np.tile(np.repeat(steps[:-1], 3), 2)),
+                         ('wrench', np.repeat(steps, 3))]
         if formulation == 'face':
-            faces, values = _block_diagonal_parameter('U', n + 1, width, 6)
+            faces, values = _block_diagonal_parameter('U', n + 1, np.array(self.face_rows), 6)
             parameters.append(values)
             constraints.append(ca.mtimes(faces, wrenches))
-            self.families.append(('giwc', width * (n + 1)))
+            self.families.append(('giwc', np.repeat(steps, self.face_rows)))
         elif formulation == 'span':
             spans, span_values = _block_parameter('V', n + 1, slots, per_slot)
             parameters.append(span_values)
             constraints.append(wrenches + ca.mtimes(spans, parts[4]))
-            self.families.append(('balance', 6 * (n + 1)))
+            self.families.append(('balance', np.repeat(steps, 6)))
         else:
             maps, map_values = _block_parameter('A', n + 1, slots, 6)
             faces, face_values = _block_diagonal_parameter('U', slots * (n + 1), SURFACE_ROWS,
@@ -283,10 +292,11 @@ class OcpStructure:
             parameters += [map_values, face_values]
             contact = parts[4]  # body weights, surface frames, step by step then slot
             constraints += [wrenches + ca.mtimes(maps, contact), ca.mtimes(faces, contact)]
-            self.families += [('balance', 6 * (n + 1)), ('giwc', SURFACE_ROWS * slots * (n + 1))]
+            self.families += [('balance', np.repeat(steps, 6)),
+                              ('giwc', np.repeat(steps, SURFACE_ROWS * slots))]
         if velocity_axis:
             constraints.append(ca.mtimes(axis.T, velocities).T)
-            self.families.append(('velocity_axis', n + 1))
+            self.families.append(('velocity_axis', steps))
         g = ca.vertcat(*constraints)
         p = ca.vertcat(*parameters)
         cost = ca.sumsqr(accelerations) * dt  # [m^2/s^3]
@@ -317,7 +327,8 @@ class OcpStructure:
 
     def key(self) -> Tuple:
         """Return the shape key under which this structure is cached."""
-        return (self.num_steps, self.formulation, self.width, self.velocity_axis)
+        return (self.num_steps, self.formulation, self.width, self.face_rows,
+                self.velocity_axis)
 
 
 @dataclass(frozen=True, eq=False)
@@ -349,12 +360,6 @@ class OcpData:
     floors: np.ndarray
     unit_faces: list
     local_spans: list
-
-
-def compute_face_width(row_counts: Sequence[int]) -> int:
-    """Return the padded face-row count for stances with ``row_counts`` rows."""
-    largest = max(list(row_counts) + [1])
-    return ROW_PADDING * int(np.ceil(largest / ROW_PADDING))
 
 
 def _normalize(rows: np.ndarray) -> np.ndarray:
@@ -410,16 +415,12 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
     lbg, ubg = [np.zeros(6 * n + 3 * (n + 1))], [np.zeros(6 * n + 3 * (n + 1))]
     unit_faces, local_spans = [], []
     if structure.formulation == 'face':
-        faces = np.zeros((structure.width, 6 * (n + 1)))
         for k in range(n + 1):
             rows = stance_faces[schedule.stance_of_step[k]]
-            faces[:len(rows), 6 * k:6 * k + 6] = rows
+            parameters.append(rows.ravel(order='F'))
             unit_faces.append(_normalize(rows))
-            upper = np.full(structure.width, np.inf)
-            upper[:len(rows)] = 0.0
-            lbg.append(np.full(structure.width, -np.inf))
-            ubg.append(upper)
-        parameters.append(faces.ravel(order='F'))
+            lbg.append(np.full(len(rows), -np.inf))
+            ubg.append(np.zeros(len(rows)))
     else:
         blocks = _fill_contact_data(structure, sequence, schedule, parameters, lbx, ubx, lbg,
                                     ubg, unit_faces, local_spans)
@@ -590,14 +591,13 @@ def _locate_worst(structure: OcpStructure, data: OcpData, x: np.ndarray, g: np.n
                      violation=float(bound_violation[index]))
     row_violation = np.maximum(data.lbg - g, g - data.ubg)
     offset = 0
-    for family, count in structure.families:
-        block = row_violation[offset:offset + count]
-        if count and block.max() > worst['violation']:
+    for family, row_steps in structure.families:
+        block = row_violation[offset:offset + len(row_steps)]
+        if len(block) and block.max() > worst['violation']:
             local = int(np.argmax(block))
-            per_step = count // (schedule.num_steps + (0 if family == 'dynamics' else 1))
-            step = local % schedule.num_steps if family == 'dynamics' else local // per_step
-            worst.update(family=family, step=int(step), violation=float(block[local]))
-        offset += count
+            worst.update(family=family, step=int(row_steps[local]),
+                         violation=float(block[local]))
+        offset += len(row_steps)
     if worst['step'] >= 0:
         worst['stance'] = int(schedule.stance_of_step[min(worst['step'], schedule.num_steps)])
     return worst

@@ -23,7 +23,7 @@ the same way.
 
 from collections import OrderedDict
 import time
-from typing import Dict, Optional, Sequence
+from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -32,7 +32,7 @@ from .checks import (compute_contact_wrench, compute_height_band,
                      REALIZABILITY_TOLERANCE)
 from .exceptions import ContactError, InfeasibleStanceError, OcpFailed
 from .giwc import GiwcCache
-from .ocp import (build_ocp_data, compute_default_start, compute_face_width, compute_margins,
+from .ocp import (build_ocp_data, compute_default_start, compute_margins,
                   extract_trajectory, OcpStructure, Plan, solve_ocp)
 from .schedule import compute_stance_schedule, ContactSequence, stance_surfaces, StanceSchedule
 from .settings import DEFAULTS, PlannerSettings
@@ -166,13 +166,15 @@ class Planner:
                 self._static.popitem(last=False)
         return feasible
 
-    def _get_structure(self, num_steps: int, width: int) -> OcpStructure:
+    def _get_structure(self, num_steps: int, width: int,
+                       face_rows: Tuple[int, ...] = ()) -> OcpStructure:
         settings = self.settings
-        key = (num_steps, settings.formulation, width,
-               settings.positive_velocity_axis is not None)
+        velocity_axis = settings.positive_velocity_axis is not None
+        key = (num_steps, settings.formulation, width, face_rows, velocity_axis)
         structure = self._structures.get(key)
         if structure is None:
-            structure = OcpStructure(num_steps, settings.formulation, width, key[3], settings)
+            structure = OcpStructure(num_steps, settings.formulation, width, velocity_axis,
+                                     settings, face_rows)
             self._structures[key] = structure
             while len(self._structures) > STRUCTURE_CAPACITY:
                 old_key, _ = self._structures.popitem(last=False)
@@ -227,12 +229,14 @@ class Planner:
                      for stance in schedule.stances]
             stance_faces = [cone.faces for cone in cones]
             methods = [cone.method for cone in cones]
-            width = compute_face_width([len(faces) for faces in stance_faces])
+            face_rows = tuple(len(stance_faces[s]) for s in schedule.stance_of_step)
+            width = 0
         else:
+            face_rows = ()
             width = max(len(stance) for stance in schedule.stances)
         cone_time = time.perf_counter() - cone_start
         build_start = time.perf_counter()
-        structure = self._get_structure(schedule.num_steps, width)
+        structure = self._get_structure(schedule.num_steps, width, face_rows)
         build_time = time.perf_counter() - build_start
         data = build_ocp_data(structure, sequence, schedule, settings, start, start_velocity,
                               stance_faces)
