@@ -21,7 +21,7 @@ import shutil
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Pose, PoseArray, PoseStamped
-from giwc_planner import recording
+from giwc_planner import recording, ros_interfaces
 from giwc_planner.exceptions import GiwcPlannerError, RecordingError
 from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
@@ -184,7 +184,7 @@ def test_rosbags_sees_qos_hash_and_counts(bag):
     assert set(connections) == set(TOPICS)
     for topic, (type_name, _) in TOPICS.items():
         assert connections[topic].msgcount == 5
-        assert connections[topic].digest == recording.type_hash(type_name)
+        assert connections[topic].digest == ros_interfaces.type_hash(type_name)
         assert connections[topic].digest.startswith('RIHS01_')
     latched = connections['/giwc/contacts'].ext.offered_qos_profiles[0]
     assert latched.durability.name == 'TRANSIENT_LOCAL'
@@ -212,7 +212,7 @@ def test_mcap_layout_follows_rosbag2(bag):
         type_name, qos = TOPICS[channel.topic]
         assert channel.message_encoding == 'cdr'
         assert channel.metadata['offered_qos_profiles'] == qos
-        assert channel.metadata['topic_type_hash'] == recording.type_hash(type_name)
+        assert channel.metadata['topic_type_hash'] == ros_interfaces.type_hash(type_name)
     assert metadata['rosbag2']['ROS_DISTRO'] == 'jazzy'
     serialized = yaml.safe_load(metadata['rosbag2']['serialized_metadata'])
     assert serialized['version'] == 9
@@ -225,13 +225,13 @@ def test_mcap_layout_follows_rosbag2(bag):
 
 def test_path_schema_has_dependency_sections():
     """The Path schema text carries PoseStamped and Header definitions after separators."""
-    text = recording.message_definition('nav_msgs/msg/Path')
+    text = ros_interfaces.message_definition('nav_msgs/msg/Path')
     separator = '=' * 80
     assert f'\n{separator}\nMSG: geometry_msgs/PoseStamped\n' in text
     assert f'\n{separator}\nMSG: std_msgs/Header\n' in text
     assert f'\n{separator}\nMSG: builtin_interfaces/Time\n' in text
     assert text.count('MSG: std_msgs/Header') == 1
-    assert text.startswith(Path(recording.find_interface_file('nav_msgs', 'Path', 'msg'))
+    assert text.startswith(Path(ros_interfaces.find_interface_file('nav_msgs', 'Path', 'msg'))
                            .read_text())
 
 
@@ -248,7 +248,7 @@ def test_msg_dependencies_parses_field_forms():
         'std_msgs/ColorRGBA color',
         'float64[] data',
     ])
-    assert recording.msg_dependencies(text, 'geometry_msgs') == [
+    assert ros_interfaces.msg_dependencies(text, 'geometry_msgs') == [
         'geometry_msgs/Point', 'geometry_msgs/Point32', 'geometry_msgs/Pose',
         'std_msgs/ColorRGBA', 'std_msgs/Header']
 
@@ -299,7 +299,7 @@ def test_truncated_bag_is_repaired(tmp_path):
     assert [m[2] for m in rosbags_read] == expected
     with Reader(fixed_dir) as reader:
         digests = {c.topic: c.digest for c in reader.connections}
-    assert digests['/giwc/path'] == recording.type_hash('nav_msgs/msg/Path')
+    assert digests['/giwc/path'] == ros_interfaces.type_hash('nav_msgs/msg/Path')
 
 
 def test_unclosed_recording_is_repaired(tmp_path):
@@ -335,7 +335,7 @@ def test_unknown_type_raises(tmp_path):
         with pytest.raises(RecordingError):
             recorder.add_topic('/x', 'not a type')
     with pytest.raises(RecordingError):
-        recording.type_hash('std_msgs/msg/NoSuchType')
+        ros_interfaces.type_hash('std_msgs/msg/NoSuchType')
 
 
 def test_write_after_close_raises(tmp_path):
