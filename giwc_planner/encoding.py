@@ -18,8 +18,8 @@ Wire encoding of a :class:`ContactSequence`, version 1 (pure Python + numpy).
 A sequence travels as a ``geometry_msgs/PoseArray`` (one pose per surface) and a
 ``std_msgs/Float64MultiArray`` (the "dims" message: header slots, then one row of fields
 per surface). This module holds the layout constants, the encoder and the decoder of the dims
-message, the checks on the pose arrays and :class:`SequencePairer`, which matches the two
-halves by stamp. It imports no ROS package; :mod:`giwc_planner.messages` adds the message
+message, the checks on the pose arrays (:mod:`giwc_planner.pairing` matches the two halves by
+stamp). It imports no ROS package; :mod:`giwc_planner.messages` adds the message
 classes. The layout is documented in ``msg_defs/ContactSequence.md`` and, machine-readable,
 in ``msg_defs/contact_sequence_v1.yaml`` (a test checks both against these constants).
 
@@ -27,7 +27,6 @@ Times are int nanoseconds at the message boundary (stamps) and float seconds in 
 (``t_on``, ``t_off``); lengths are meters.
 """
 
-from collections import OrderedDict
 from dataclasses import dataclass
 import math
 import re
@@ -700,134 +699,3 @@ def build_sequence(positions: Any, quaternions: Any, dims: DecodedDims,
                                name=name)
     except ContactError as error:
         raise EncodingError(f'invalid contact sequence: {error}') from None
-
-
-class SequencePairer:
-    """
-    Match the PoseArray and dims halves of contact sequences by stamp.
-
-    Halves may arrive in any order. A half waits until its partner with exactly the same
-    stamp arrives (then the pair is returned and forgotten), until it is older than
-    ``timeout_s`` or until ``capacity`` newer halves of its kind wait (then it is dropped
-    and reported by :meth:`expire`). A half with the stamp of a waiting half of the same kind
-    replaces it. Nothing is ever paired across different stamps.
-
-    Parameters
-    ----------
-    timeout_s : float
-        Age [s] after which an unpaired half is dropped, > 0.
-    capacity : int
-        Largest number of waiting halves of each kind, >= 1.
-
-    """
-
-    KINDS = ('poses', 'dims')
-
-    def __init__(self, timeout_s: float = 2.0, capacity: int = 8):
-        if not (isinstance(timeout_s, (int, float)) and math.isfinite(timeout_s)
-                and timeout_s > 0.0):
-            raise EncodingError(f'pairer timeout_s must be a finite number > 0 s, got '
-                                f'{timeout_s!r}')
-        if not _is_int(capacity) or capacity < 1:
-            raise EncodingError(f'pairer capacity must be an int >= 1, got {capacity!r}')
-        self.timeout_s = float(timeout_s)
-        self.capacity = int(capacity)
-        self._waiting = {kind: OrderedDict() for kind in self.KINDS}
-        self._dropped: List[Tuple[str, int]] = []
-
-    def add_poses(self, stamp_ns: int, payload: Any,
-                  now_s: float) -> Optional[Tuple[Any, Any]]:
-        """
-        Offer a PoseArray half.
-
-        Parameters
-        ----------
-        stamp_ns : int
-            ``header.stamp`` of the PoseArray [ns].
-        payload : Any
-            What to hand back in the pair (typically the message).
-        now_s : float
-            Current time [s] (any monotonic clock, the same for every call).
-
-        Returns
-        -------
-        tuple or None
-            ``(poses_payload, dims_payload)`` when the dims half was waiting, else None.
-
-        """
-        return self._add('poses', stamp_ns, payload, now_s)
-
-    def add_dims(self, stamp_ns: int, payload: Any,
-                 now_s: float) -> Optional[Tuple[Any, Any]]:
-        """
-        Offer a dims half.
-
-        Parameters
-        ----------
-        stamp_ns : int
-            Stamp read from the dims header [ns].
-        payload : Any
-            What to hand back in the pair (typically the message).
-        now_s : float
-            Current time [s].
-
-        Returns
-        -------
-        tuple or None
-            ``(poses_payload, dims_payload)`` when the PoseArray half was waiting, else None.
-
-        """
-        return self._add('dims', stamp_ns, payload, now_s)
-
-    def expire(self, now_s: float) -> List[Tuple[str, int]]:
-        """
-        Drop halves older than ``timeout_s`` and report every half dropped since last call.
-
-        Parameters
-        ----------
-        now_s : float
-            Current time [s].
-
-        Returns
-        -------
-        list of tuple
-            ``(kind, stamp_ns)`` with kind ``'poses'`` or ``'dims'``, in drop order; halves
-            pushed out by the capacity limit come first.
-
-        """
-        self._expire(now_s)
-        dropped, self._dropped = self._dropped, []
-        return dropped
-
-    def waiting(self, kind: str) -> List[int]:
-        """Return the stamps [ns] of the waiting halves of ``kind``, oldest first."""
-        return list(self._waiting[kind])
-
-    def __len__(self) -> int:
-        """Return the number of waiting halves of both kinds."""
-        return sum(len(waiting) for waiting in self._waiting.values())
-
-    def _expire(self, now_s: float):
-        for kind in self.KINDS:
-            waiting = self._waiting[kind]
-            for stamp in [s for s, (_, t) in waiting.items() if now_s - t > self.timeout_s]:
-                del waiting[stamp]
-                self._dropped.append((kind, stamp))
-
-    def _add(self, kind: str, stamp_ns: int, payload: Any,
-             now_s: float) -> Optional[Tuple[Any, Any]]:
-        if not _is_int(stamp_ns):
-            raise EncodingError(f'pairer stamp must be an int [ns], got {stamp_ns!r}')
-        stamp_ns = int(stamp_ns)
-        self._expire(now_s)
-        other = 'dims' if kind == 'poses' else 'poses'
-        if stamp_ns in self._waiting[other]:
-            partner, _ = self._waiting[other].pop(stamp_ns)
-            return (payload, partner) if kind == 'poses' else (partner, payload)
-        waiting = self._waiting[kind]
-        waiting.pop(stamp_ns, None)
-        waiting[stamp_ns] = (payload, now_s)
-        while len(waiting) > self.capacity:
-            oldest, _ = waiting.popitem(last=False)
-            self._dropped.append((kind, oldest))
-        return None

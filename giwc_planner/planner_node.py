@@ -47,10 +47,10 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
-from .encoding import SequencePairer
 from .exceptions import failure_status, GiwcPlannerError, ParameterError, RecordingError
 from .messages import (decode_dims_message, decode_sequence_messages, dims_stamp_ns,
                        stamp_to_ns)
+from .pairing import SequencePairer
 from .plan_messages import (make_status, plan_summary, plan_to_markers, plan_to_path,
                             plan_to_trajectory, TOPICS)
 from .planner import Planner

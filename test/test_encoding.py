@@ -22,10 +22,11 @@ import re
 from geometry_msgs.msg import PoseArray
 from giwc_planner import encoding
 from giwc_planner.contact import make_surface
-from giwc_planner.encoding import DecodedDims, SequencePairer
+from giwc_planner.encoding import DecodedDims
 from giwc_planner.exceptions import EncodingError
 from giwc_planner.messages import decode_sequence_messages, encode_sequence_messages
 from giwc_planner.messages import dims_stamp_ns, ns_to_stamp, stamp_to_ns
+from giwc_planner.pairing import SequencePairer
 from giwc_planner.schedule import ContactPhase, ContactSequence
 import numpy as np
 import pytest
