@@ -167,26 +167,36 @@ def compute_default_start(sequence: ContactSequence, schedule: StanceSchedule,
 
 
 def _blocks_parameter(name: str, block_rows: np.ndarray, num_row_blocks: int, rows,
-                      cols: int):
+                      cols: int, block_cols: Optional[np.ndarray] = None,
+                      num_col_blocks: Optional[int] = None):
     """
     Return a sparse MX of dense blocks and the symbol of its nonzeros.
 
     Block ``b`` (``rows[b] x cols``, or ``rows x cols`` for an int) sits in block row
-    ``block_rows[b]`` and block column ``b``; block rows are stacked in order. In CasADi's
-    column-major nonzero order every column belongs to one block, so the nonzeros are block
-    by block, each block column-major (``np.ravel(order='F')``).
+    ``block_rows[b]`` and block column ``block_cols[b]`` (default ``b``; increasing); block
+    rows are stacked in order. In CasADi's column-major nonzero order every column belongs
+    to one block, so the nonzeros are block by block, each block column-major
+    (``np.ravel(order='F')``).
     """
     block_rows = np.asarray(block_rows)
+    block_cols = np.arange(len(block_rows)) if block_cols is None else np.asarray(block_cols)
+    num_col_blocks = len(block_rows) if num_col_blocks is None else num_col_blocks
     heights = np.broadcast_to(np.asarray(rows), (num_row_blocks,))
     starts = np.concatenate([[0], np.cumsum(heights)])
     row_index = np.concatenate([np.tile(starts[r] + np.arange(heights[r]), cols)
                                 for r in block_rows]).astype(int)
-    col_index = np.concatenate([np.repeat(b * cols + np.arange(cols), heights[r])
-                                for b, r in enumerate(block_rows)]).astype(int)
-    sparsity = ca.Sparsity.triplet(int(starts[-1]), len(block_rows) * cols,
+    col_index = np.concatenate([np.repeat(c * cols + np.arange(cols), heights[r])
+                                for c, r in zip(block_cols, block_rows)]).astype(int)
+    sparsity = ca.Sparsity.triplet(int(starts[-1]), num_col_blocks * cols,
                                    row_index.tolist(), col_index.tolist())
     values = ca.MX.sym(name, sparsity.nnz())
     return ca.MX(sparsity, values), values
+
+
+def _active_slots(slot_counts: Tuple[int, ...], slots: int) -> np.ndarray:
+    """Return the indices ``slots k + j`` of the slots in contact (``j < slot_counts[k]``)."""
+    return np.array([slots * k + j for k, count in enumerate(slot_counts)
+                     for j in range(min(count, slots))], dtype=int)
 
 
 def _block_diagonal_parameter(name: str, blocks: int, rows, cols: int):
@@ -232,16 +242,21 @@ class OcpStructure:
     face_rows : tuple of int, optional
         GIWC face rows of each step (``'face'``): exactly the stance's rows, no padding (a
         padded row with infinite bounds still costs IPOPT as much as a real one).
+    slot_counts : tuple of int, optional
+        Contacts in each step (``'contact_wrench'``): cone rows exist only for those.
 
     """
 
     def __init__(self, num_steps: int, formulation: str, width: int, velocity_axis: bool,
-                 settings: PlannerSettings, face_rows: Optional[Tuple[int, ...]] = None):
+                 settings: PlannerSettings, face_rows: Optional[Tuple[int, ...]] = None,
+                 slot_counts: Optional[Tuple[int, ...]] = None):
         start = time.perf_counter()
         self.num_steps = num_steps
         self.formulation = formulation
         self.width = width
         self.face_rows = tuple(face_rows) if face_rows is not None else ()
+        self.slot_counts = tuple(slot_counts) if slot_counts is not None \
+            else (width,) * (num_steps + 1)
         self.velocity_axis = velocity_axis
         n = num_steps
         slots = 0 if formulation == 'face' else width
@@ -287,13 +302,16 @@ class OcpStructure:
             self.families.append(('balance', np.repeat(steps, 6)))
         else:
             maps, map_values = _block_parameter('A', n + 1, slots, 6)
-            faces, face_values = _block_diagonal_parameter('U', slots * (n + 1), SURFACE_ROWS,
-                                                           6)
+            # Cone rows only for the slots in contact (a fixed-at-zero slot's rows would
+            # still cost IPOPT): block b is active pair b, in step-then-slot order.
+            active = _active_slots(self.slot_counts, slots)
+            faces, face_values = _blocks_parameter('U', np.arange(len(active)), len(active),
+                                                   SURFACE_ROWS, 6, active, slots * (n + 1))
             parameters += [map_values, face_values]
             contact = parts[4]  # body weights, surface frames, step by step then slot
             constraints += [wrenches + ca.mtimes(maps, contact), ca.mtimes(faces, contact)]
             self.families += [('balance', np.repeat(steps, 6)),
-                              ('giwc', np.repeat(steps, SURFACE_ROWS * slots))]
+                              ('giwc', np.repeat(active // slots, SURFACE_ROWS))]
         if velocity_axis:
             constraints.append(ca.mtimes(axis.T, velocities).T)
             self.families.append(('velocity_axis', steps))
@@ -328,7 +346,7 @@ class OcpStructure:
     def key(self) -> Tuple:
         """Return the shape key under which this structure is cached."""
         return (self.num_steps, self.formulation, self.width, self.face_rows,
-                self.velocity_axis)
+                self.slot_counts, self.velocity_axis)
 
 
 @dataclass(frozen=True, eq=False)
@@ -519,9 +537,12 @@ def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
     lbg.append(np.zeros(6 * (n + 1)))
     ubg.append(np.zeros(6 * (n + 1)))
     if structure.formulation == 'contact_wrench':
-        parameters.append(faces.ravel(order='F'))
-        lbg.append(np.full(SURFACE_ROWS * slots * (n + 1), -np.inf))
-        ubg.append(np.zeros(SURFACE_ROWS * slots * (n + 1)))
+        active = _active_slots(structure.slot_counts, slots)
+        rows = SURFACE_ROWS * len(active)
+        parameters.append(faces.reshape(SURFACE_ROWS, -1, 6)[:, active, :]
+                          .transpose(0, 2, 1).ravel(order='F'))
+        lbg.append(np.full(rows, -np.inf))
+        ubg.append(np.zeros(rows))
     return blocks
 
 

@@ -166,15 +166,15 @@ class Planner:
                 self._static.popitem(last=False)
         return feasible
 
-    def _get_structure(self, num_steps: int, width: int,
-                       face_rows: Tuple[int, ...] = ()) -> OcpStructure:
+    def _get_structure(self, num_steps: int, width: int, face_rows: Tuple[int, ...] = (),
+                       slot_counts: Tuple[int, ...] = ()) -> OcpStructure:
         settings = self.settings
         velocity_axis = settings.positive_velocity_axis is not None
-        key = (num_steps, settings.formulation, width, face_rows, velocity_axis)
+        key = (num_steps, settings.formulation, width, face_rows, slot_counts, velocity_axis)
         structure = self._structures.get(key)
         if structure is None:
             structure = OcpStructure(num_steps, settings.formulation, width, velocity_axis,
-                                     settings, face_rows)
+                                     settings, face_rows, slot_counts or None)
             self._structures[key] = structure
             while len(self._structures) > STRUCTURE_CAPACITY:
                 old_key, _ = self._structures.popitem(last=False)
@@ -234,9 +234,11 @@ class Planner:
         else:
             face_rows = ()
             width = max(len(stance) for stance in schedule.stances)
+        slot_counts = tuple(schedule.num_contacts_at_step()) \
+            if settings.formulation == 'contact_wrench' else ()
         cone_time = time.perf_counter() - cone_start
         build_start = time.perf_counter()
-        structure = self._get_structure(schedule.num_steps, width, face_rows)
+        structure = self._get_structure(schedule.num_steps, width, face_rows, slot_counts)
         build_time = time.perf_counter() - build_start
         data = build_ocp_data(structure, sequence, schedule, settings, start, start_velocity,
                               stance_faces)
