@@ -34,7 +34,7 @@ import time
 from typing import Dict, List, Optional
 
 from .checks import check_trajectory
-from .exceptions import failure_status, GiwcPlannerError, ParameterError, ScenarioError
+from .exceptions import failure_status, GiwcPlannerError
 from .messages import encode_sequence_messages
 from .plan_messages import (make_status, plan_summary, plan_to_markers, plan_to_path,
                             plan_to_trajectory)
@@ -117,8 +117,6 @@ def run(argv: Optional[List[str]] = None) -> Dict[str, object]:
                 record['status'] = 'not_verified'
                 record['message'] = (f'independent LP check failed at step {check.worst_step}'
                                      f' (residual {check.max_residual:.3g})')
-    except (ScenarioError, ParameterError) as err:
-        record.update(status=failure_status(err), message=str(err))
     except GiwcPlannerError as err:
         record.update(status=failure_status(err), message=str(err))
         plan = None

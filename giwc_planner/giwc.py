@@ -176,6 +176,19 @@ def _compute_conditioning(surfaces: Sequence[ContactSurface]) -> Tuple[np.ndarra
     return centroid, radius
 
 
+def _compute_conditioned_span(surfaces: Sequence[ContactSurface]):
+    """
+    Return the stance's generators conditioned for double description, and the conditioning.
+
+    Wrenches are taken about the stance centroid, torques divided by the stance radius and
+    each generator scaled to unit norm: shape (6, 16 n), centroid [m] and radius [m].
+    """
+    centroid, radius = _compute_conditioning(surfaces)
+    conditioned = compute_stance_span(surfaces, centroid)
+    conditioned[3:] /= radius
+    return normalize_rows(conditioned.T).T, centroid, radius
+
+
 def _compute_face_residual(faces: np.ndarray, generators: np.ndarray) -> float:
     """Return ``max(u @ v)`` over unit rows and unit columns (<= 0 when all hold)."""
     if faces.size == 0:
@@ -323,10 +336,7 @@ def snap_surfaces(surfaces: Sequence[ContactSurface],
 
 def _convert_float(surfaces: Sequence[ContactSurface]):
     """Run the conditioned, verified float conversion; return (faces, residuals) or raise."""
-    centroid, radius = _compute_conditioning(surfaces)
-    conditioned = compute_stance_span(surfaces, centroid)
-    conditioned[3:] /= radius
-    conditioned = normalize_rows(conditioned.T).T
+    conditioned, centroid, radius = _compute_conditioned_span(surfaces)
     faces = normalize_rows(compute_face_from_span(conditioned, 'float')).reshape(-1, 6)
     face_residual = _compute_face_residual(faces, conditioned)
     if face_residual > FACE_TOLERANCE:
@@ -399,10 +409,7 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
                             '; '.join(notes))
         except ConeError as err:
             notes.append(f'snapped conversion failed: {err}')
-    centroid, radius = _compute_conditioning(surfaces)
-    conditioned = compute_stance_span(surfaces, centroid)
-    conditioned[3:] /= radius
-    conditioned = normalize_rows(conditioned.T).T
+    conditioned, centroid, radius = _compute_conditioned_span(surfaces)
     integer = compute_integer_generators(conditioned)
     faces = normalize_rows(compute_face_from_span(integer, 'exact')).reshape(-1, 6)
     face_residual = _compute_face_residual(faces, conditioned)

@@ -693,15 +693,12 @@ def compute_margins(structure: OcpStructure, data: OcpData, solution: Dict[str, 
 
     ``'face'``: ``-max_i u_i . w_gi / (m |g|)`` over the stance's unit face rows, the
     distance of the normalized wrench to the nearest face (``inf`` for a stance whose cone
-    is all of R^6). ``'contact_wrench'``: the smallest such margin over the active contacts'
-    own wrenches.
+    is all of R^6). Per-contact formulations: the smallest such margin over the active contacts'
+    own wrenches (``'span'``: of the wrenches their generator weights add up to).
     """
     n = schedule.num_steps
     x = solution['x']
-    num_state = 3 * (n + 1)
-    positions = x[:num_state].reshape(n + 1, 3)
-    accelerations = np.vstack([x[2 * num_state:2 * num_state + 3 * n].reshape(n, 3),
-                               np.zeros((1, 3))])
+    positions, _, accelerations = extract_trajectory(solution, n)
     gravity = np.array(settings.gravity)
     forces = (gravity - accelerations) / settings.gravity_norm
     wrenches = np.hstack([forces, np.cross(positions, forces)])
