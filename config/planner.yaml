@@ -26,6 +26,7 @@ planner_node:
     mu_strategy: monotone           # monotone | adaptive
     mumps_pivot_order: 0            # 0 AMD (fastest here), 6 QAMD, 7 automatic
     mumps_scaling: 0                # 0 none (the problem is scaled), 77 automatic
+    mumps_permuting_scaling: 0      # 0 none (1.1-1.8x faster here), 7 automatic
     warm_start: true
     # Node only
     frame_id: world                 # planning frame: incoming PoseArrays must use it

@@ -147,6 +147,8 @@ def build_header(args: argparse.Namespace) -> Dict[str, object]:
                                   'mu_strategy': DEFAULTS.mu_strategy,
                                   'mumps_pivot_order': DEFAULTS.mumps_pivot_order,
                                   'mumps_scaling': DEFAULTS.mumps_scaling,
+                                  'mumps_permuting_scaling':
+                                      DEFAULTS.mumps_permuting_scaling,
                                   'warm_start': ocp.WARM_START_OPTIONS},
         'baseline_ipopt_options': {'print_level': 0, 'note': 'all other options IPOPT defaults'},
         'repeats': args.repeats,

@@ -327,8 +327,10 @@ class OcpStructure:
             'ipopt.mu_strategy': settings.mu_strategy,
         }
         if settings.linear_solver == 'mumps':
-            self._options.update({'ipopt.mumps_pivot_order': settings.mumps_pivot_order,
-                                  'ipopt.mumps_scaling': settings.mumps_scaling})
+            self._options.update({
+                'ipopt.mumps_pivot_order': settings.mumps_pivot_order,
+                'ipopt.mumps_scaling': settings.mumps_scaling,
+                'ipopt.mumps_permuting_scaling': settings.mumps_permuting_scaling})
         self.solver = _create_solver('com_ocp', self._nlp, self._options)
         self._warm_solver = None
         self.num_x = x.shape[0]

@@ -82,6 +82,10 @@ class PlannerSettings:
         7 automatic); AMD is 1.2-1.7x faster than automatic on these problems.
     mumps_scaling : int
         MUMPS scaling (0 none, 77 automatic); the problem is scaled to body weights already.
+    mumps_permuting_scaling : int
+        MUMPS permuting scaling ICNTL(6) (0 none, 7 automatic: IPOPT's default). The
+        automatic one runs a weighted matching at every factorization; skipping it makes
+        the solves 1.1-1.8x faster on these problems.
     warm_start : bool
         Start IPOPT from the previous plan when the structure matches.
 
@@ -106,6 +110,7 @@ class PlannerSettings:
     mu_strategy: str = 'monotone'
     mumps_pivot_order: int = 0
     mumps_scaling: int = 0
+    mumps_permuting_scaling: int = 0
     warm_start: bool = True
 
     def __post_init__(self):
@@ -145,6 +150,9 @@ class PlannerSettings:
         if self.mumps_scaling not in (-2, -1, 0, 1, 3, 4, 7, 8, 77):
             raise ParameterError(f'mumps_scaling must be one of MUMPS ICNTL(8) values, got '
                                  f'{self.mumps_scaling!r}')
+        if self.mumps_permuting_scaling not in range(8):
+            raise ParameterError(f'mumps_permuting_scaling must be an integer in 0..7, got '
+                                 f'{self.mumps_permuting_scaling!r}')
         if self.cone_arithmetic not in ('auto', 'float', 'exact'):
             raise ParameterError("cone_arithmetic must be 'auto', 'float' or 'exact', got "
                                  f'{self.cone_arithmetic!r}')

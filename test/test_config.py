@@ -41,6 +41,7 @@ def test_yaml_lists_every_parameter_with_its_default():
     ('mass', -1.0, 'mass'), ('dt', 0.0, 'dt'), ('height_bounds', [0.7, 0.4], 'height_bounds'),
     ('formulation', 'magic', 'formulation'), ('max_steps', 0, 'max_steps'),
     ('mumps_pivot_order', 9, 'mumps_pivot_order'), ('gravity', [0.0, 0.0, 0.0], 'gravity'),
+    ('mumps_permuting_scaling', -1, 'mumps_permuting_scaling'),
     ('bogus', 1, 'unknown planner parameter'),
 ])
 def test_bad_parameters_are_named(name, value, fragment):
