@@ -25,6 +25,10 @@ satisfies ``U_giwc @ w_gi <= 0`` (seed eq. 7).
 How the face form is obtained, recorded in :attr:`Giwc.method`:
 
 - ``'closed_form'``: one surface; the closed-form rectangle rows mapped to the world, exact.
+- ``'full_space'``: the generators positively span all of R^6 (force closure, e.g. hands
+  squeezing facing walls), so the cone has no face. Shown without double description:
+  every ``+-e_i`` is a nonnegative combination of the generators (NNLS residual below
+  :data:`FULL_SPACE_TOLERANCE`).
 - ``'float'``: cddlib double description in floating point on a well-conditioned copy of the
   span (wrenches taken about the stance centroid, torques divided by the stance radius,
   generators of unit norm), then **verified both ways**: every generator satisfies every
@@ -74,6 +78,8 @@ RAY_TOLERANCE = 1e-6
 RIDGE_MIN_ROWS = 64
 #: Largest ``u @ v`` allowed after exact conversion of rounded generators.
 EXACT_FACE_TOLERANCE = 1e-6
+#: Largest NNLS residual of a unit ``+-e_i`` for a stance to be declared force closure.
+FULL_SPACE_TOLERANCE = 1e-9
 #: Surfaces whose orientations differ by less than this [rad] may be snapped together.
 SNAP_ANGLE = 5e-3
 #: Largest ``u @ g`` of a snapped surface's generator against its original cone.
@@ -98,7 +104,7 @@ class Giwc:
     span : np.ndarray
         Shape (6, 16 n), generators of the same cone (world frame, origin).
     method : str
-        ``'closed_form'``, ``'float'`` or ``'exact'``.
+        ``'closed_form'``, ``'full_space'``, ``'float'``, ``'snapped'`` or ``'exact'``.
     rows_raw : int
         Rows returned by the conversion, before duplicate removal.
     face_residual : float
@@ -228,6 +234,38 @@ def _compute_nnls_ray_residual(faces: np.ndarray, generators: np.ndarray) -> flo
     return worst
 
 
+def _compute_full_space_residual(generators: np.ndarray) -> float:
+    """
+    Return the worst NNLS residual of the unit vectors ``+-e_i`` on the generators.
+
+    A cheap test runs first: when some direction ``d`` has ``d @ f > 0`` for every
+    generator's force part ``f``, the cone is pointed in force, certainly not R^6, and
+    ``inf`` is returned without NNLS.
+
+    Parameters
+    ----------
+    generators : np.ndarray
+        Shape (6, k), conditioned unit generators.
+
+    Returns
+    -------
+    float
+        0 (up to rounding) when the generators positively span R^6.
+
+    """
+    forces = generators[:3]
+    direction = forces.sum(axis=1)
+    if np.linalg.norm(direction) > 0.0 and float(np.min(direction @ forces)) > 0.0:
+        return float('inf')
+    worst = 0.0
+    for axis in np.vstack([np.eye(6), -np.eye(6)]):
+        _, residual = nnls(generators, axis)
+        worst = max(worst, float(residual))
+        if worst > FULL_SPACE_TOLERANCE:
+            break
+    return worst
+
+
 def _from_conditioned(faces: np.ndarray, centroid: np.ndarray, radius: float) -> np.ndarray:
     """
     Map conditioned contact-wrench faces to GIWC faces about the world origin.
@@ -334,9 +372,13 @@ def snap_surfaces(surfaces: Sequence[ContactSurface],
     return result, '; '.join(notes)
 
 
-def _convert_float(surfaces: Sequence[ContactSurface]):
-    """Run the conditioned, verified float conversion; return (faces, residuals) or raise."""
-    conditioned, centroid, radius = _compute_conditioned_span(surfaces)
+def _convert_float(surfaces: Sequence[ContactSurface], conditioning=None):
+    """
+    Run the conditioned, verified float conversion; return (faces, residuals) or raise.
+
+    ``conditioning`` is the surfaces' :func:`_compute_conditioned_span`, if already computed.
+    """
+    conditioned, centroid, radius = conditioning or _compute_conditioned_span(surfaces)
     faces = normalize_rows(compute_face_from_span(conditioned, 'float')).reshape(-1, 6)
     face_residual = _compute_face_residual(faces, conditioned)
     if face_residual > FACE_TOLERANCE:
@@ -390,8 +432,14 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
                     time.perf_counter() - start)
     notes = []
     if arithmetic in ('auto', 'float'):
+        conditioning = _compute_conditioned_span(surfaces)
+        full_residual = _compute_full_space_residual(conditioning[0])
+        if full_residual <= FULL_SPACE_TOLERANCE:
+            return Giwc(np.zeros((0, 6)), span_world, 'full_space', 0, 0.0, full_residual,
+                        time.perf_counter() - start)
         try:
-            faces, rows_raw, face_residual, ray_residual = _convert_float(surfaces)
+            faces, rows_raw, face_residual, ray_residual = _convert_float(surfaces,
+                                                                          conditioning)
             return Giwc(faces, span_world, 'float', rows_raw, face_residual, ray_residual,
                         time.perf_counter() - start)
         except ConeError as err:

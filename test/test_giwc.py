@@ -346,7 +346,9 @@ def test_float_arithmetic_is_verified_or_raises(name):
     if isinstance(cone, ConeError):
         assert 'float' in str(cone)
         return
-    assert cone.method == ('closed_form' if name in SINGLE else 'float')
+    expected = 'closed_form' if name in SINGLE else \
+        'full_space' if name == 'feet_hands_opposite_walls' else 'float'
+    assert cone.method == expected
     stats = compare_with_lp(name, cone)
     assert len(stats['unsafe']) == 0, _describe(name, stats, stats['unsafe'])
     assert len(stats['missed']) == 0, _describe(name, stats, stats['missed'])
@@ -397,8 +399,11 @@ def test_method_is_recorded_and_sensible(name):
         assert cone.method == exact.method == 'closed_form' and cone.ray_residual == 0.0
         return
     assert exact.method == 'exact' and math.isnan(exact.ray_residual)
-    assert cone.method in ('float', 'snapped', 'exact')
-    if cone.method == 'float':
+    assert cone.method in ('full_space', 'float', 'snapped', 'exact')
+    if cone.method == 'full_space':
+        assert cone.num_rows == 0 and cone.ray_residual <= 1e-9
+        assert exact.num_rows == 0, 'exact arithmetic disagrees: the cone has faces'
+    elif cone.method == 'float':
         assert cone.notes == ''
         assert cone.face_residual <= 1e-9 and cone.ray_residual <= 1e-6
         assert not isinstance(cone_of(name, 'float'), ConeError)
