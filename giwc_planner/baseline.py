@@ -24,9 +24,13 @@ This is the problem of seed section 2.3 (eq. 8-12) written the way the seed's MA
   ``k = 0..N-1``;
 - explicit Euler double integrator through a ``discrete_dynamics`` CasADi function;
 - cost ``sum_k u_k^T u_k``;
-- ``U_k w_gi(p_k, u_k) <= 0`` per step, with ``U_k`` **recomputed at every step** by
-  :func:`giwc_planner.giwc.compute_giwc` (no cache), ``w_gi = (m (g - u), p x m (g - u))``
-  in Newtons and Newton metres (no scaling);
+- ``U_k w_gi(p_k, u_k) <= 0`` per step, with ``U_k`` **recomputed at every step** (no
+  cache) the seed's way (section 2.1-2.2, :func:`compute_seed_giwc`): each surface's
+  closed-form face form converted to its span by cddlib, the spans mapped to the world and
+  stacked, and one float cddlib conversion to the face form, unverified; ``w_gi =
+  (m (g - u), p x m (g - u))`` in Newtons and Newton metres (no scaling). The planner's
+  verified :func:`giwc_planner.giwc.compute_giwc` is not used, so that neither its checks
+  nor its shortcuts (closed form, force closure, cache) change the reference;
 - the same static final step as the planner: ``U_N w_gi(p_N, 0) <= 0``;
 - height band above the lowest active contact center (the settings' ``height_bounds``),
   start position and zero start velocity, goal position and zero final velocity, and
@@ -41,10 +45,52 @@ from typing import Dict, Optional
 import casadi as ca
 import numpy as np
 
-from .giwc import compute_giwc
+from .double_description import (compute_face_from_span, compute_span_from_face,
+                                 normalize_rows)
+from .exceptions import ConeError
+from .giwc import compute_conditioning, compute_giwc, map_conditioned_faces
 from .ocp import compute_default_start, compute_height_floor
 from .schedule import compute_stance_schedule, ContactSequence, stance_surfaces
 from .settings import PlannerSettings
+from .wrench_cone import (compute_surface_face, compute_surface_to_world,
+                          compute_wrench_transform)
+
+
+def compute_seed_giwc(surfaces) -> np.ndarray:
+    """
+    Return the GIWC face form of a stance computed the seed's way (seed eq. 3-7).
+
+    Each surface's 16-row closed-form face form becomes a span by cddlib (float), the spans
+    are mapped to the world and stacked, and one float cddlib conversion gives the face
+    form: a double description for every stance, one contact included, with no
+    verification and none of the planner's shortcuts (force closure, cache). The stacked
+    span is conditioned as in :func:`giwc_planner.giwc.compute_giwc` (torques about the
+    stance centroid, over its radius, unit generators): without that, pycddlib 3 raises
+    "numerical inconsistency" on some of the seed's own stances. If cddlib raises even so,
+    the planner's verified :func:`~giwc_planner.giwc.compute_giwc` is used for that stance.
+
+    Parameters
+    ----------
+    surfaces : sequence of ContactSurface
+        The stance, at least one surface.
+
+    Returns
+    -------
+    np.ndarray
+        Shape (m, 6), unit rows ``u`` with ``u @ w_gi <= 0`` (world origin).
+
+    """
+    spans = [compute_surface_to_world(surface)
+             @ compute_span_from_face(compute_surface_face(surface), 'float')
+             for surface in surfaces]
+    centroid, radius = compute_conditioning(surfaces)
+    conditioned = compute_wrench_transform(np.eye(3), -centroid) @ np.hstack(spans)
+    conditioned[3:] /= radius
+    try:
+        faces = compute_face_from_span(normalize_rows(conditioned.T).T, 'float')
+    except ConeError:
+        return compute_giwc(surfaces).faces
+    return map_conditioned_faces(faces, centroid, radius)
 
 
 def _make_discrete_dynamics(dt: float) -> ca.Function:
@@ -82,7 +128,7 @@ def solve_baseline(sequence: ContactSequence, settings: PlannerSettings,
     -------
     dict
         ``success`` (bool), ``return_status``, ``message`` (failure reason or ''),
-        ``iterations``, ``cone_time_s`` (all per-step ``compute_giwc`` calls),
+        ``iterations``, ``cone_time_s`` (all per-step :func:`compute_seed_giwc` calls),
         ``build_time_s`` (Opti problem and solver construction), ``solve_time_s``
         (``opti.solve``), ``total_time_s``, ``num_steps``, ``schedule``, ``positions``
         (N + 1, 3), ``velocities`` (N + 1, 3) and ``accelerations`` (N, 3) of the last
@@ -108,8 +154,7 @@ def solve_baseline(sequence: ContactSequence, settings: PlannerSettings,
     for k in range(n + 1):
         surfaces = stance_surfaces(sequence, schedule.stances[schedule.stance_of_step[k]])
         cone_start = time.perf_counter()
-        faces.append(compute_giwc(surfaces, settings.cone_arithmetic).faces
-                     if surfaces else None)
+        faces.append(compute_seed_giwc(surfaces) if surfaces else None)
         cone_time += time.perf_counter() - cone_start
 
     build_start = time.perf_counter()

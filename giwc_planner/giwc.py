@@ -174,7 +174,7 @@ def compute_stance_span(surfaces: Sequence[ContactSurface],
                       for surface in surfaces])
 
 
-def _compute_conditioning(surfaces: Sequence[ContactSurface]) -> Tuple[np.ndarray, float]:
+def compute_conditioning(surfaces: Sequence[ContactSurface]) -> Tuple[np.ndarray, float]:
     """Return the stance centroid [m] and radius [m] used to condition the conversion."""
     vertices = np.vstack([surface.vertices_in_world() for surface in surfaces])
     centroid = vertices.mean(axis=0)
@@ -189,7 +189,7 @@ def _compute_conditioned_span(surfaces: Sequence[ContactSurface]):
     Wrenches are taken about the stance centroid, torques divided by the stance radius and
     each generator scaled to unit norm: shape (6, 16 n), centroid [m] and radius [m].
     """
-    centroid, radius = _compute_conditioning(surfaces)
+    centroid, radius = compute_conditioning(surfaces)
     conditioned = compute_stance_span(surfaces, centroid)
     conditioned[3:] /= radius
     return normalize_rows(conditioned.T).T, centroid, radius
@@ -266,7 +266,7 @@ def _compute_full_space_residual(generators: np.ndarray) -> float:
     return worst
 
 
-def _from_conditioned(faces: np.ndarray, centroid: np.ndarray, radius: float) -> np.ndarray:
+def map_conditioned_faces(faces: np.ndarray, centroid: np.ndarray, radius: float) -> np.ndarray:
     """
     Map conditioned contact-wrench faces to GIWC faces about the world origin.
 
@@ -387,7 +387,7 @@ def _convert_float(surfaces: Sequence[ContactSurface], conditioning=None):
     if ray_residual > RAY_TOLERANCE:
         raise ConeError(f'float faces admit a ray outside the span (residual {ray_residual:.3g})')
     unique, _ = remove_duplicate_rows(faces)
-    return (_from_conditioned(unique, centroid, radius), len(faces), face_residual,
+    return (map_conditioned_faces(unique, centroid, radius), len(faces), face_residual,
             ray_residual)
 
 
@@ -466,7 +466,7 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
             f'{len(surfaces)}-contact stance: exact conversion residual {face_residual:.3g} '
             f'exceeds {EXACT_FACE_TOLERANCE:g} ({"; ".join(notes)})')
     unique, _ = remove_duplicate_rows(faces)
-    return Giwc(_from_conditioned(unique, centroid, radius), span_world, 'exact', len(faces),
+    return Giwc(map_conditioned_faces(unique, centroid, radius), span_world, 'exact', len(faces),
                 face_residual, float('nan'), time.perf_counter() - start, '; '.join(notes))
 
 

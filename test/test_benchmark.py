@@ -17,9 +17,11 @@
 import json
 
 from giwc_planner import benchmark
-from giwc_planner.baseline import solve_baseline
+from giwc_planner.baseline import compute_seed_giwc, solve_baseline
 from giwc_planner.checks import check_trajectory
+from giwc_planner.giwc import compute_giwc
 from giwc_planner.scenarios import load_scenario
+from giwc_planner.schedule import compute_stance_schedule, stance_surfaces
 from giwc_planner.settings import DEFAULTS
 import numpy as np
 
@@ -62,3 +64,28 @@ def test_baseline_solves_the_same_problem():
     low, high = settings.height_bounds
     assert np.all(result['positions'][:, 2] >= low - 1e-6)
     assert np.all(result['positions'][:, 2] <= high + 1e-6)
+
+
+def test_seed_cone_matches_the_verified_cone():
+    """The baseline's seed-style cone and compute_giwc describe the same cone on scenarios."""
+    rng = np.random.default_rng(3)
+    for name in ('flat_sinusoidal', 'box', 'wall_climb'):
+        sequence = load_scenario(name).sequence
+        schedule = compute_stance_schedule(sequence, 0.1, False, 1000)
+        for stance in schedule.stances[:4]:
+            surfaces = stance_surfaces(sequence, stance)
+            seed = compute_seed_giwc(surfaces)
+            cone = compute_giwc(surfaces)
+            # Random conic combinations of the generators (inside), and random wrenches.
+            span = cone.span / np.linalg.norm(cone.span, axis=0)
+            inside = span @ rng.exponential(size=(span.shape[1], 200))
+            scale = np.array([1.0, 1.0, 1.0, 0.3, 0.3, 0.3])[:, None]
+            anywhere = rng.normal(size=(6, 200)) * scale
+            for wrenches in (inside, anywhere):
+                wrenches = wrenches / np.linalg.norm(wrenches, axis=0)
+                ours = np.all(cone.faces @ wrenches <= 1e-7, axis=0) if cone.num_rows \
+                    else np.ones(wrenches.shape[1], dtype=bool)
+                theirs = np.all(seed @ wrenches <= 1e-7, axis=0) if len(seed) \
+                    else np.ones(wrenches.shape[1], dtype=bool)
+                agree = np.mean(ours == theirs)
+                assert agree >= 0.99, (name, stance, agree)
