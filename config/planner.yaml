@@ -10,7 +10,7 @@ planner_node:
     dt: 0.1                         # [s] explicit Euler step
     height_bounds: [0.4, 0.7]       # [m] CoM height band above the lowest active contact
     nominal_height: 0.7             # [m] default start height above the lowest contact
-    formulation: face               # face | contact_wrench | span
+    formulation: auto               # auto (face or span, per sequence) | face | contact_wrench | span
     positive_velocity_axis: [0.0, 0.0, 0.0]  # zero: none; else v . axis >= 0 every step
     allow_flight: false
     cone_arithmetic: auto           # auto | float | exact

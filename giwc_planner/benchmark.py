@@ -53,7 +53,7 @@ from .checks import check_trajectory, REALIZABILITY_TOLERANCE
 from .exceptions import failure_status, GiwcPlannerError
 from .planner import Planner
 from .scenarios import list_scenarios, load_scenario
-from .settings import DEFAULTS, FORMULATIONS
+from .settings import DEFAULTS, FORMULATION_CHOICES
 
 #: Seed Table 2: mean solver time over 30 runs on an i7-7700HQ [s].
 SEED_TIMES = {
@@ -215,7 +215,7 @@ def _run_plan(planner: Planner, sequence, build_s: float = 0.0) -> Dict[str, obj
     return dict({'total_s': total, 'cone_s': plan.cone_time_s, 'build_s': plan.build_time_s,
                  'solve_s': plan.solve_time_s, 'iterations': plan.iterations,
                  'return_status': plan.return_status, 'success': True, 'status': 'ok',
-                 'correct': checks['verified']}, **checks)
+                 'formulation': plan.formulation, 'correct': checks['verified']}, **checks)
 
 
 def run_ours(sequence, settings, repeats: int) -> Dict[str, List[Dict[str, object]]]:
@@ -367,7 +367,10 @@ def run_offline(scenarios: List[str], formulations: List[str], repeats: int,
             settings = base_settings.with_overrides({'formulation': formulation})
             runs = run_ours(scenario.sequence, settings, repeats)
             steps = Planner(settings).compute_schedule(scenario.sequence).num_steps
-            scenario_rows.append({'scenario': name, 'formulation': formulation,
+            used = sorted({run['formulation'] for run in runs['cold'] if run['success']})
+            label = f'{formulation}:{",".join(used)}' if formulation == 'auto' and used \
+                else formulation
+            scenario_rows.append({'scenario': name, 'formulation': label,
                                   'steps': steps, 'cold': summarize(runs['cold']),
                                   'warm': summarize(runs['warm']), 'runs': runs})
             print(f'  {name} {formulation}: cold {_ms(scenario_rows[-1]["cold"]["median_s"])}'
@@ -574,7 +577,8 @@ def run_latency(scenarios: List[str], formulations: List[str], repeats: int,
     """
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     os.environ['ROS_DOMAIN_ID'] = str(random.randint(100, 199))
-    offline = {(row['scenario'], row['formulation']): row for row in offline_rows}
+    offline = {(row['scenario'], row['formulation'].split(':')[0]): row
+               for row in offline_rows}
     groups: Dict[str, List] = {}
     for name in scenarios:
         scenario = load_scenario(name)
@@ -668,7 +672,7 @@ def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog='giwc-bench', description='Benchmark the GIWC planner against the seed baseline.')
     parser.add_argument('--scenarios', help='comma-separated names (default: all)')
-    parser.add_argument('--formulations', default=','.join(FORMULATIONS),
+    parser.add_argument('--formulations', default=','.join(FORMULATION_CHOICES),
                         help='comma-separated formulations (default: %(default)s)')
     parser.add_argument('--repeats', type=int, default=5,
                         help='cold plans and warm replans per row (default: %(default)s)')
@@ -692,9 +696,10 @@ def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
     if unknown:
         parser.error(f'unknown scenario(s) {unknown}; available: {", ".join(known)}')
     args.formulations = _split(args.formulations)
-    bad = [name for name in args.formulations if name not in FORMULATIONS]
+    bad = [name for name in args.formulations if name not in FORMULATION_CHOICES]
     if bad:
-        parser.error(f'unknown formulation(s) {bad}; choose from {", ".join(FORMULATIONS)}')
+        parser.error(f'unknown formulation(s) {bad}; choose from '
+                     f'{", ".join(FORMULATION_CHOICES)}')
     if args.repeats < 1 or args.baseline_repeats < 0 or args.latency_repeats < 1:
         parser.error('--repeats and --latency-repeats must be >= 1, --baseline-repeats >= 0')
     if args.discovery_timeout < 3.0:

@@ -40,7 +40,7 @@ from .plan_messages import (make_status, plan_summary, plan_to_markers, plan_to_
                             plan_to_trajectory)
 from .planner import Planner
 from .scenarios import list_scenarios, load_scenario
-from .settings import FORMULATIONS, load_parameters_file, settings_from_parameters
+from .settings import FORMULATION_CHOICES, load_parameters_file, settings_from_parameters
 from .topic_recorder import TopicRecorder
 
 #: Default scenario of the README's demo.
@@ -87,7 +87,8 @@ def run(argv: Optional[List[str]] = None) -> Dict[str, object]:
     parser.add_argument('--out', default='giwc_out',
                         help='output directory (default: %(default)s)')
     parser.add_argument('--params', help='ROS 2 parameters file (default: built-in defaults)')
-    parser.add_argument('--formulation', choices=FORMULATIONS, help='override the formulation')
+    parser.add_argument('--formulation', choices=FORMULATION_CHOICES,
+                        help='override the formulation (auto: chosen per sequence)')
     parser.add_argument('--json', action='store_true', help='print one JSON line')
     parser.add_argument('--no-plots', action='store_true', help='do not draw PNG figures')
     parser.add_argument('--verify', action='store_true',

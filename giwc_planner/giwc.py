@@ -266,6 +266,12 @@ def _compute_full_space_residual(generators: np.ndarray) -> float:
     return worst
 
 
+def is_force_closure(surfaces: Sequence[ContactSurface]) -> bool:
+    """Return whether the stance's contact wrenches positively span all of R^6."""
+    conditioned, _, _ = _compute_conditioned_span(surfaces)
+    return _compute_full_space_residual(conditioned) <= FULL_SPACE_TOLERANCE
+
+
 def map_conditioned_faces(faces: np.ndarray, centroid: np.ndarray, radius: float) -> np.ndarray:
     """
     Map conditioned contact-wrench faces to GIWC faces about the world origin.

@@ -31,6 +31,7 @@ from .checks import (compute_contact_wrench, compute_height_band,
                      compute_realizability_residual, find_static_com,
                      REALIZABILITY_TOLERANCE)
 from .exceptions import ContactError, InfeasibleStanceError, OcpFailed
+from .formulation import choose_formulation
 from .giwc import GiwcCache
 from .ocp import (build_ocp_data, compute_default_start, compute_margins,
                   extract_trajectory, OcpStructure, Plan, solve_ocp)
@@ -166,14 +167,22 @@ class Planner:
                 self._static.popitem(last=False)
         return feasible
 
-    def _get_structure(self, num_steps: int, width: int, face_rows: Tuple[int, ...] = (),
+    def resolve_formulation(self, sequence: ContactSequence, schedule: StanceSchedule) -> str:
+        """Return the formulation to use: the setting, or the choice for ``'auto'``."""
+        if self.settings.formulation != 'auto':
+            return self.settings.formulation
+        return choose_formulation([stance_surfaces(sequence, stance)
+                                   for stance in schedule.stances])
+
+    def _get_structure(self, num_steps: int, formulation: str, width: int,
+                       face_rows: Tuple[int, ...] = (),
                        slot_counts: Tuple[int, ...] = ()) -> OcpStructure:
         settings = self.settings
         velocity_axis = settings.positive_velocity_axis is not None
-        key = (num_steps, settings.formulation, width, face_rows, slot_counts, velocity_axis)
+        key = (num_steps, formulation, width, face_rows, slot_counts, velocity_axis)
         structure = self._structures.get(key)
         if structure is None:
-            structure = OcpStructure(num_steps, settings.formulation, width, velocity_axis,
+            structure = OcpStructure(num_steps, formulation, width, velocity_axis,
                                      settings, face_rows, slot_counts or None)
             self._structures[key] = structure
             while len(self._structures) > STRUCTURE_CAPACITY:
@@ -222,9 +231,10 @@ class Planner:
         start = np.asarray(start, dtype=float)
         start_velocity = np.zeros(3) if start_velocity is None \
             else np.asarray(start_velocity, dtype=float)
+        formulation = self.resolve_formulation(sequence, schedule)
         cone_start = time.perf_counter()
         stance_faces, methods = None, []
-        if settings.formulation == 'face':
+        if formulation == 'face':
             cones = [self.cones.get(stance_surfaces(sequence, stance))
                      for stance in schedule.stances]
             stance_faces = [cone.faces for cone in cones]
@@ -235,10 +245,11 @@ class Planner:
             face_rows = ()
             width = max(len(stance) for stance in schedule.stances)
         slot_counts = tuple(schedule.num_contacts_at_step()) \
-            if settings.formulation == 'contact_wrench' else ()
+            if formulation == 'contact_wrench' else ()
         cone_time = time.perf_counter() - cone_start
         build_start = time.perf_counter()
-        structure = self._get_structure(schedule.num_steps, width, face_rows, slot_counts)
+        structure = self._get_structure(schedule.num_steps, formulation, width, face_rows,
+                                        slot_counts)
         build_time = time.perf_counter() - build_start
         data = build_ocp_data(structure, sequence, schedule, settings, start, start_velocity,
                               stance_faces)
@@ -256,7 +267,7 @@ class Planner:
         return Plan(times=schedule.times, positions=positions, velocities=velocities,
                     accelerations=accelerations, stance_of_step=schedule.stance_of_step,
                     num_contacts=schedule.num_contacts_at_step(), margins=margins,
-                    formulation=settings.formulation, status='ok',
+                    formulation=formulation, status='ok',
                     return_status=str(stats.get('return_status', '')),
                     iterations=int(stats.get('iter_count', 0)), cone_time_s=cone_time,
                     build_time_s=build_time, solve_time_s=solve_time,

@@ -30,6 +30,9 @@ from .exceptions import ParameterError
 
 #: Constraint formulations of the optimal control problem.
 FORMULATIONS = ('face', 'contact_wrench', 'span')
+#: Values of the ``formulation`` parameter: a formulation, or ``'auto'`` to choose one per
+#: sequence (:func:`giwc_planner.formulation.choose_formulation`).
+FORMULATION_CHOICES = ('auto',) + FORMULATIONS
 
 
 @dataclass(frozen=True)
@@ -53,7 +56,9 @@ class PlannerSettings:
         ``'face'`` (``U_giwc w_gi <= 0``, seed eq. 11), ``'contact_wrench'``
         (per-contact wrenches in their closed-form cones) or ``'span'`` (non-negative
         weights on every corner's friction-pyramid edges); the last two need no double
-        description.
+        description. ``'auto'`` (default) takes ``'face'`` when every stance's face form
+        is small or free (one contact, surfaces in one orientation, force closure) and
+        ``'span'`` otherwise; the plan reports the one used.
     positive_velocity_axis : tuple of float or None
         If set, ``v . axis >= 0`` at every step (the seed's walking-direction constraint).
     allow_flight : bool
@@ -96,7 +101,7 @@ class PlannerSettings:
     dt: float = 0.1
     height_bounds: Tuple[float, float] = (0.4, 0.7)
     nominal_height: float = 0.7
-    formulation: str = 'face'
+    formulation: str = 'auto'
     positive_velocity_axis: Optional[Tuple[float, float, float]] = None
     allow_flight: bool = False
     cone_arithmetic: str = 'auto'
@@ -138,8 +143,8 @@ class PlannerSettings:
             raise ParameterError(f'height_bounds must be (low, high) with low < high [m], got '
                                  f'{self.height_bounds!r}')
         object.__setattr__(self, 'height_bounds', bounds)
-        if self.formulation not in FORMULATIONS:
-            raise ParameterError(f'formulation must be one of {FORMULATIONS}, got '
+        if self.formulation not in FORMULATION_CHOICES:
+            raise ParameterError(f'formulation must be one of {FORMULATION_CHOICES}, got '
                                  f'{self.formulation!r}')
         if self.mu_strategy not in ('monotone', 'adaptive'):
             raise ParameterError("mu_strategy must be 'monotone' or 'adaptive', got "

@@ -186,8 +186,10 @@ def test_recording_read_by_rosbags(node, runs, bag):
 
 
 def test_status_values_round_trip(runs):
-    """Every plan's status carries its steps, formulation and solver status."""
-    for _, status, _, _, stamp_ns in runs.values():
+    """Every plan's status carries its steps, formulation ('auto' resolved) and status."""
+    expected = {'box': 'span', 'flat_straight': 'face', 'oblique': 'span', 'stairs': 'face',
+                'wall_climb': 'face'}
+    for name, (_, status, _, _, stamp_ns) in runs.items():
         assert status['sequence_stamp'] == str(stamp_ns)
-        assert status['formulation'] == 'face'
+        assert status['formulation'] == expected[name]
         assert int(status['steps']) > 0

@@ -23,6 +23,7 @@ the separate LP of :mod:`giwc_planner.checks` (not by the face matrix of the sol
 from giwc_planner.checks import check_trajectory, compute_height_band
 from giwc_planner.contact import make_surface
 from giwc_planner.exceptions import ContactError, InfeasibleStanceError, OcpFailed
+from giwc_planner.formulation import choose_formulation, has_small_face_form
 from giwc_planner.planner import Planner
 from giwc_planner.scenarios import list_scenarios, load_scenario
 from giwc_planner.schedule import ContactPhase, ContactSequence, stance_surfaces
@@ -213,3 +214,31 @@ def test_planner_limits_reject_hostile_sizes():
         Planner(DEFAULTS.with_overrides({'max_surfaces': 3})).plan(scenario.sequence)
     with pytest.raises(ContactError, match='exceeds the limit'):
         Planner(DEFAULTS.with_overrides({'max_steps': 10})).plan(scenario.sequence)
+
+
+@pytest.mark.parametrize('name, expected', [
+    ('flat_straight', 'face'), ('stairs', 'face'), ('stairs_slow', 'face'),
+    ('wall_climb', 'face'), ('wall_climb_vertical', 'face'),
+    ('flat_sinusoidal', 'span'), ('oblique', 'span'), ('sinusoidal_ground', 'span'),
+    ('box', 'span'),
+])
+def test_auto_formulation_picks_the_cheap_one(name, expected):
+    """'auto' takes face on parallel feet and force closure, span on mixed orientations."""
+    scenario = load_scenario(name)
+    schedule = Planner(DEFAULTS).compute_schedule(scenario.sequence)
+    stances = [stance_surfaces(scenario.sequence, stance) for stance in schedule.stances]
+    assert choose_formulation(stances) == expected
+    # Tilting one foot of a parallel stance by a hair makes its face form large.
+    if expected == 'face' and not name.startswith('wall'):
+        double = next(s for s in stances if len(s) == 2)
+        tilted = [double[0], make_surface(double[1].center, (1e-3, 0.0, 0.0))]
+        assert not has_small_face_form(tilted)
+
+
+def test_auto_plan_reports_and_matches_its_formulation():
+    """An 'auto' plan names the formulation it used and equals that formulation's plan."""
+    for name, expected in (('stairs', 'face'), ('box', 'span')):
+        auto = plan_of(name, 'auto')[2]
+        assert auto.formulation == expected
+        np.testing.assert_allclose(auto.positions, plan_of(name, expected)[2].positions,
+                                   atol=1e-6)
