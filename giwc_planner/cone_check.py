@@ -44,7 +44,7 @@ TIGHT_TOLERANCE = 1e-9
 RIDGE_TOLERANCE = 1e-8
 #: Facets with up to this many tight generators get their ridges by trying every subset;
 #: larger ones by a small cddlib conversion.
-SUBSET_MAX_MEMBERS = 7
+SUBSET_MAX_MEMBERS = 8
 
 
 def _pack_masks(incidence: np.ndarray) -> np.ndarray:
@@ -55,6 +55,36 @@ def _pack_masks(incidence: np.ndarray) -> np.ndarray:
     padded[:, :k] = incidence
     bits = padded.reshape(rows, words, 64).astype(np.uint64)
     return np.sum(bits << np.arange(64, dtype=np.uint64), axis=2, dtype=np.uint64)
+
+
+def _det4(matrices: np.ndarray) -> np.ndarray:
+    """
+    Return the determinants of 4x4 matrices by Laplace expansion on rows (0, 1).
+
+    Elementwise over the batch, so much faster than ``np.linalg.det`` on many tiny
+    matrices (no per-matrix LAPACK call).
+
+    Parameters
+    ----------
+    matrices : np.ndarray
+        Shape (..., 4, 4).
+
+    Returns
+    -------
+    np.ndarray
+        Shape (...,).
+
+    """
+    top, bottom = matrices[..., 0:2, :], matrices[..., 2:4, :]
+    total = np.zeros(matrices.shape[:-2])
+    # Complementary column pairs of a 4x4 Laplace expansion and their signs.
+    for (a, b), (c, d), sign in (((0, 1), (2, 3), 1.0), ((0, 2), (1, 3), -1.0),
+                                 ((0, 3), (1, 2), 1.0), ((1, 2), (0, 3), 1.0),
+                                 ((1, 3), (0, 2), -1.0), ((2, 3), (0, 1), 1.0)):
+        upper = top[..., 0, a] * top[..., 1, b] - top[..., 0, b] * top[..., 1, a]
+        lower = bottom[..., 0, c] * bottom[..., 1, d] - bottom[..., 0, d] * bottom[..., 1, c]
+        total += sign * upper * lower
+    return total
 
 
 def _hyperplane_bases(faces: np.ndarray) -> np.ndarray:
@@ -120,7 +150,8 @@ def _group_ridges(faces: np.ndarray, members: np.ndarray,
     # Generalized cross product: component j is (-1)^j times the minor without row j.
     keep_rows = np.array([[r for r in range(n - 1) if r != row] for row in range(n - 1)])
     signs = (-1.0) ** np.arange(n - 1)
-    minors = np.linalg.det(spans[:, :, keep_rows, :]) * signs  # (g, c, n-1)
+    reduced = spans[:, :, keep_rows, :]  # (g, c, n-1, n-2, n-2)
+    minors = (_det4(reduced) if n == 6 else np.linalg.det(reduced)) * signs  # (g, c, n-1)
     norms = np.linalg.norm(minors, axis=-1)
     independent = norms > 1e-9
     normals = minors / np.where(independent, norms, 1.0)[..., None]
@@ -221,7 +252,9 @@ def compute_ridge_residual(faces: np.ndarray, generators: np.ndarray) -> float:
         if any(block is None for block in blocks):
             return float('inf')
         ridge_blocks += blocks
-    ridge_masks = _pack_masks(np.vstack(ridge_blocks))  # (r, words)
-    contains = np.all((masks[None, :, :] & ridge_masks[:, None, :]) == ridge_masks[:, None, :],
-                      axis=2)  # (r, m): listed faces holding each ridge
-    return 0.0 if np.all(contains.sum(axis=1) >= 2) else float('inf')
+    ridges = np.vstack(ridge_blocks)  # (r, k)
+    # A face holds a ridge when it is tight on all of the ridge's generators: count, per
+    # ridge and face, the shared generators (exact small integers in float32).
+    shared = ridges.astype(np.float32) @ incidence.T.astype(np.float32)  # (r, m)
+    holders = np.count_nonzero(shared == ridges.sum(axis=1, dtype=np.float32)[:, None], axis=1)
+    return 0.0 if np.all(holders >= 2) else float('inf')
