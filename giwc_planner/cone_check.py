@@ -40,6 +40,12 @@ import numpy as np
 
 #: A generator is tight on a face when ``u . v >= -TIGHT_TOLERANCE`` (unit rows, columns).
 TIGHT_TOLERANCE = 1e-9
+#: A generator that is not tight must be at least this far inside every face (unit rows,
+#: columns): incidences are then unambiguous. Float double description of nearly
+#: degenerate stances (orientations 1e-8 to 1e-4 rad apart) leaves generators 1e-9 to 1e-6
+#: inside faces, and its faces can be wrong in ways that fool both certificates; genuine
+#: stances measured here keep every non-tight generator 6e-6 or more inside.
+INCIDENCE_GAP = 1e-6
 #: A generator is on a ridge when its distance to the ridge's plane is below this.
 RIDGE_TOLERANCE = 1e-8
 #: Facets with up to this many tight generators get their ridges by trying every subset;
@@ -195,12 +201,26 @@ def _facet_ridges_cdd(face: np.ndarray, members: np.ndarray,
     return ridges
 
 
+def has_ambiguous_incidence(values: np.ndarray) -> bool:
+    """
+    Return whether some generator is neither tight on a face nor clearly inside it.
+
+    Parameters
+    ----------
+    values : np.ndarray
+        Shape (m, k), ``u . v`` for unit faces ``u`` and unit generators ``v``.
+
+    """
+    return bool(np.any((values < -TIGHT_TOLERANCE) & (values > -INCIDENCE_GAP)))
+
+
 def compute_ridge_residual(faces: np.ndarray, generators: np.ndarray) -> float:
     """
     Certify that ``faces`` lists every facet of the cone of ``generators``, by its ridges.
 
-    Each face must be a facet (its tight generators span a hyperplane) and no two faces the
-    same facet. Then every ridge of every face must lie in a second listed face: a missing
+    Incidences must be unambiguous (:func:`has_ambiguous_incidence`). Each face must be a
+    facet (its tight generators span a hyperplane) and no two faces the same facet. Then
+    every ridge of every face must lie in a second listed face: a missing
     facet would leave the ridge it shares with a listed neighbour (the facet-ridge graph is
     connected) in one listed face only. Sound for a pointed, full-dimensional cone, and cheap:
     a simplicial facet's ridges are its generator subsets; the others are found by trying
@@ -223,7 +243,10 @@ def compute_ridge_residual(faces: np.ndarray, generators: np.ndarray) -> float:
     m, n = faces.shape
     if m < n:
         return float('inf')
-    incidence = (faces @ generators) >= -TIGHT_TOLERANCE  # (m, k)
+    values = faces @ generators  # (m, k)
+    if has_ambiguous_incidence(values):
+        return float('inf')
+    incidence = values >= -TIGHT_TOLERANCE
     counts = incidence.sum(axis=1)
     if np.any(counts < n - 1):
         return float('inf')

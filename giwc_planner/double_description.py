@@ -28,7 +28,7 @@ inputs are scaled and rounded to integers first, see :func:`compute_integer_gene
 """
 
 from fractions import Fraction
-from typing import Tuple
+from typing import Optional, Tuple
 
 import cdd
 import cdd.gmp
@@ -58,12 +58,13 @@ def _rows_to_vectors(matrix, rays_only: bool = False) -> np.ndarray:
     return np.array(vectors, dtype=float)
 
 
-def _convert(rows, rep_type, arithmetic: str, what: str):
+def _convert(rows, rep_type, arithmetic: str, what: str,
+             row_order: Optional[cdd.RowOrderType] = None):
     """Run cddlib's double description on ``rows``; return the other representation."""
     backend = cdd.gmp if arithmetic == 'exact' else cdd
     try:
         polyhedron = backend.polyhedron_from_matrix(
-            backend.matrix_from_array(rows, rep_type=rep_type))
+            backend.matrix_from_array(rows, rep_type=rep_type), row_order=row_order)
         if rep_type == cdd.RepType.GENERATOR:
             return backend.copy_inequalities(polyhedron)
         return backend.copy_generators(polyhedron)
@@ -96,7 +97,8 @@ def compute_integer_generators(generators: np.ndarray, bits: int = EXACT_BITS) -
     return np.round(generators / scale * 2.0 ** bits)
 
 
-def compute_face_from_span(generators: np.ndarray, arithmetic: str = 'float') -> np.ndarray:
+def compute_face_from_span(generators: np.ndarray, arithmetic: str = 'float',
+                           row_order: Optional[cdd.RowOrderType] = None) -> np.ndarray:
     """
     Compute a face form ``U`` of the cone spanned by the columns of ``generators``.
 
@@ -107,6 +109,10 @@ def compute_face_from_span(generators: np.ndarray, arithmetic: str = 'float') ->
         With ``arithmetic='exact'`` they must be integer-valued.
     arithmetic : str
         ``'float'`` or ``'exact'``.
+    row_order : cdd.RowOrderType, optional
+        Order in which cddlib inserts the generators (default: cddlib's, lexicographic).
+        The order changes the intermediate cones, hence the speed and, in floating
+        point, whether nearly degenerate inputs come out right.
 
     Returns
     -------
@@ -124,7 +130,8 @@ def compute_face_from_span(generators: np.ndarray, arithmetic: str = 'float') ->
         rows = [[0] + [int(v) for v in column] for column in generators.T]
     else:
         rows = np.hstack([np.zeros((k, 1)), generators.T])
-    inequalities = _convert(rows, cdd.RepType.GENERATOR, arithmetic, f'a {n}x{k} span')
+    inequalities = _convert(rows, cdd.RepType.GENERATOR, arithmetic, f'a {n}x{k} span',
+                            row_order)
     # cdd row [0, h] means h @ x >= 0, that is -h @ x <= 0.
     faces = -_rows_to_vectors(inequalities).reshape(-1, n)
     # The row [1, 0, ..., 0] (1 >= 0) may appear for cones; it carries no constraint.

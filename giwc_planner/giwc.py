@@ -56,10 +56,11 @@ from dataclasses import dataclass
 import time
 from typing import Dict, Sequence, Tuple
 
+import cdd
 import numpy as np
 from scipy.optimize import nnls
 
-from .cone_check import compute_ridge_residual
+from .cone_check import compute_ridge_residual, has_ambiguous_incidence, INCIDENCE_GAP
 from .contact import compute_skew, ContactSurface
 from .double_description import (compute_face_from_span, compute_integer_generators,
                                  compute_span_from_face, normalize_rows,
@@ -76,6 +77,14 @@ RAY_TOLERANCE = 1e-6
 #: Face forms with more rows than this are certified by the ridge check first (below it,
 #: converting the faces back to rays is as fast).
 RIDGE_MIN_ROWS = 64
+#: cddlib insertion orders tried in turn by the float path. Measured on pycddlib 3.0.2:
+#: cddlib's default (lexicographic) order fails verification on two feet whose
+#: orientations differ by less than about 2e-2 rad, the lowest-index-first order only
+#: below about 5e-3 rad (where snapping takes over), and it is also 1.5-2.5x faster on
+#: stances of 3 and 4 contacts. The highest-index-first order covers most of the rest.
+FLOAT_ROW_ORDERS = (cdd.RowOrderType.MIN_INDEX, cdd.RowOrderType.MAX_INDEX)
+#: cddlib insertion order of the exact path (15-45 % faster than the default here).
+EXACT_ROW_ORDER = cdd.RowOrderType.MIN_INDEX
 #: Largest ``u @ v`` allowed after exact conversion of rounded generators.
 EXACT_FACE_TOLERANCE = 1e-6
 #: Largest NNLS residual of a unit ``+-e_i`` for a stance to be declared force closure.
@@ -378,23 +387,49 @@ def snap_surfaces(surfaces: Sequence[ContactSurface],
     return result, '; '.join(notes)
 
 
-def _convert_float(surfaces: Sequence[ContactSurface], conditioning=None):
+def _has_near_orientations(surfaces: Sequence[ContactSurface]) -> bool:
+    """Return whether two surfaces' orientations differ, by less than SNAP_ANGLE."""
+    return any(0.0 < compute_rotation_angle(a.rotation, b.rotation) < SNAP_ANGLE
+               for i, a in enumerate(surfaces) for b in surfaces[i + 1:])
+
+
+def _convert_float_once(conditioned: np.ndarray, row_order: cdd.RowOrderType):
+    """Convert conditioned generators in float with one insertion order and verify."""
+    faces = normalize_rows(compute_face_from_span(conditioned, 'float', row_order))
+    faces = faces.reshape(-1, 6)
+    face_residual = _compute_face_residual(faces, conditioned)
+    if face_residual > FACE_TOLERANCE:
+        raise ConeError(f'faces violated by a generator by {face_residual:.3g}')
+    if has_ambiguous_incidence(faces @ conditioned):
+        # Nearly degenerate: neither certificate below is reliable on such output.
+        raise ConeError(f'a generator lies within {INCIDENCE_GAP:g} of a face without '
+                        'being on it (nearly degenerate stance)')
+    ray_residual = _compute_ray_residual(faces, conditioned)
+    if ray_residual > RAY_TOLERANCE:
+        raise ConeError(f'faces admit a ray outside the span (residual {ray_residual:.3g})')
+    return faces, face_residual, ray_residual
+
+
+def _convert_float(surfaces: Sequence[ContactSurface], conditioning=None,
+                   row_orders: Sequence[cdd.RowOrderType] = FLOAT_ROW_ORDERS):
     """
     Run the conditioned, verified float conversion; return (faces, residuals) or raise.
 
-    ``conditioning`` is the surfaces' :func:`_compute_conditioned_span`, if already computed.
+    Each of ``row_orders`` is tried until one gives a verified cone. ``conditioning`` is
+    the surfaces' :func:`_compute_conditioned_span`, if already computed.
     """
     conditioned, centroid, radius = conditioning or _compute_conditioned_span(surfaces)
-    faces = normalize_rows(compute_face_from_span(conditioned, 'float')).reshape(-1, 6)
-    face_residual = _compute_face_residual(faces, conditioned)
-    if face_residual > FACE_TOLERANCE:
-        raise ConeError(f'float faces violated by a generator by {face_residual:.3g}')
-    ray_residual = _compute_ray_residual(faces, conditioned)
-    if ray_residual > RAY_TOLERANCE:
-        raise ConeError(f'float faces admit a ray outside the span (residual {ray_residual:.3g})')
-    unique, _ = remove_duplicate_rows(faces)
-    return (map_conditioned_faces(unique, centroid, radius), len(faces), face_residual,
-            ray_residual)
+    errors = []
+    for row_order in row_orders:
+        try:
+            faces, face_residual, ray_residual = _convert_float_once(conditioned, row_order)
+        except ConeError as err:
+            errors.append(f'{row_order.name.lower()} order: {err}')
+            continue
+        unique, _ = remove_duplicate_rows(faces)
+        return (map_conditioned_faces(unique, centroid, radius), len(faces), face_residual,
+                ray_residual)
+    raise ConeError('; '.join(errors))
 
 
 def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -> Giwc:
@@ -443,9 +478,13 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
         if full_residual <= FULL_SPACE_TOLERANCE:
             return Giwc(np.zeros((0, 6)), span_world, 'full_space', 0, 0.0, full_residual,
                         time.perf_counter() - start)
+        # Surfaces a hair apart: one float attempt, then snapping (further orders rarely
+        # help there and would only delay it).
+        row_orders = FLOAT_ROW_ORDERS[:1] if arithmetic == 'auto' \
+            and _has_near_orientations(surfaces) else FLOAT_ROW_ORDERS
         try:
-            faces, rows_raw, face_residual, ray_residual = _convert_float(surfaces,
-                                                                          conditioning)
+            faces, rows_raw, face_residual, ray_residual = _convert_float(
+                surfaces, conditioning, row_orders)
             return Giwc(faces, span_world, 'float', rows_raw, face_residual, ray_residual,
                         time.perf_counter() - start)
         except ConeError as err:
@@ -465,7 +504,8 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
             notes.append(f'snapped conversion failed: {err}')
     conditioned, centroid, radius = _compute_conditioned_span(surfaces)
     integer = compute_integer_generators(conditioned)
-    faces = normalize_rows(compute_face_from_span(integer, 'exact')).reshape(-1, 6)
+    faces = normalize_rows(compute_face_from_span(integer, 'exact', EXACT_ROW_ORDER))
+    faces = faces.reshape(-1, 6)
     face_residual = _compute_face_residual(faces, conditioned)
     if face_residual > EXACT_FACE_TOLERANCE:
         raise ConeError(
@@ -540,7 +580,9 @@ def transform_giwc(cone: Giwc, rotation: np.ndarray, position: np.ndarray,
     start = time.perf_counter()
     local_to_world = compute_wrench_transform(rotation, position)
     faces = normalize_rows(cone.faces @ np.linalg.inv(local_to_world)).reshape(-1, 6)
-    span = -compute_stance_span(surfaces)
+    # A snapped cone describes its smaller snapped stance: check against that, moved.
+    span = local_to_world @ cone.span if cone.method == 'snapped' \
+        else -compute_stance_span(surfaces)
     residual = _compute_face_residual(faces, normalize_rows(span.T).T)
     if residual > max(FACE_TOLERANCE, EXACT_FACE_TOLERANCE if cone.method == 'exact' else 0):
         raise ConeError(f'moved GIWC violated by a generator by {residual:.3g}')

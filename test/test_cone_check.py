@@ -14,12 +14,15 @@
 
 """The ridge check certifies complete face forms and catches every incomplete one."""
 
-from giwc_planner.cone_check import compute_ridge_residual
+import cdd
+from giwc_planner.cone_check import compute_ridge_residual, has_ambiguous_incidence
 from giwc_planner.contact import make_surface
-from giwc_planner.double_description import compute_face_from_span, normalize_rows
+from giwc_planner.double_description import (compute_face_from_span, compute_span_from_face,
+                                             normalize_rows)
 from giwc_planner.giwc import compute_stance_span
 import numpy as np
 import pytest
+from scipy.optimize import nnls
 
 STANCES = {
     'yawed_double': [make_surface([0.1, 0.0, 0.0]),
@@ -72,3 +75,29 @@ def test_non_facet_row_fails():
     weak = -span.sum(axis=1)
     weak /= np.linalg.norm(weak)
     assert compute_ridge_residual(np.vstack([faces, weak]), span) == np.inf
+
+
+def test_nearly_degenerate_float_output_is_not_certified():
+    """
+    A wrong float face form of feet 1e-6 rad apart is rejected for ambiguous incidences.
+
+    With cddlib's lowest-index-first order this stance comes out as faces that every
+    generator satisfies and that pass the ridge bookkeeping within tolerance, yet miss part
+    of the cone: some wrench deep inside them (1e-2) is not realizable by contact forces.
+    """
+    surfaces = [make_surface([0.0, 0.1, 0.0]), make_surface([0.0, -0.1, 0.0], [1e-6, 0.0, 0.0])]
+    span = compute_stance_span(surfaces, np.mean([s.center for s in surfaces], axis=0))
+    generators = normalize_rows(span.T).T
+    faces = normalize_rows(compute_face_from_span(generators, 'float',
+                                                  cdd.RowOrderType.MIN_INDEX))
+    values = faces @ generators
+    assert np.max(values) <= 1e-9  # the generators satisfy every face ...
+    assert has_ambiguous_incidence(values)  # ... but some sit 1e-9..1e-6 inside one
+    assert compute_ridge_residual(faces, generators) == np.inf
+    # The face form is indeed wrong: one of its extreme rays (exact arithmetic on the
+    # float faces) is far from every nonnegative combination of the generators.
+    worst = 0.0
+    rays = compute_span_from_face(faces, 'exact')
+    for ray in rays.T:
+        worst = max(worst, nnls(generators, ray / np.linalg.norm(ray))[1])
+    assert worst > 1e-4

@@ -538,8 +538,15 @@ def test_cache_moved_stance_agrees_with_lp(name, motion):
     values = face_values(moved, moved_wrenches / np.linalg.norm(moved_wrenches, axis=1)[:, None])
     clear = (np.abs(values) > BAND) & ((residuals <= LP_ZERO) | (residuals >= BAND))
     assert np.count_nonzero(clear) >= 0.8 * len(wrenches)
-    disagree = np.count_nonzero((values[clear] < 0.0) != (residuals[clear] <= LP_ZERO))
-    assert disagree == 0, f'{disagree} of {np.count_nonzero(clear)} ({moved.method})'
+    cone_in, lp_in = values[clear] < 0.0, residuals[clear] <= LP_ZERO
+    unsafe = np.count_nonzero(cone_in & ~lp_in)
+    assert unsafe == 0, f'{unsafe} unsafe of {np.count_nonzero(clear)} ({moved.method})'
+    missed = ~cone_in & lp_in
+    if moved.method == 'snapped':
+        # Conservative by construction: it may miss wrenches, within the shrink's margin.
+        assert np.all(values[clear][missed] < 0.02)
+    else:
+        assert not np.any(missed), f'{np.count_nonzero(missed)} missed ({moved.method})'
 
 
 def test_empty_stance_and_bad_arithmetic_raise():
