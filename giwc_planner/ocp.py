@@ -46,6 +46,9 @@ import numpy as np
 from scipy.optimize import nnls
 
 from .exceptions import OcpFailed
+from .ocp_derivatives import (compute_dynamics_jacobian, compute_lagrangian_hessian,
+                              compute_torque_jacobian, compute_wrench_jacobian,
+                              DecisionLayout, pad_columns)
 from .schedule import ContactSequence, stance_surfaces, StanceSchedule
 from .settings import PlannerSettings
 from .wrench_cone import compute_surface_face, compute_surface_span, compute_surface_to_world
@@ -178,15 +181,21 @@ def _blocks_parameter(name: str, block_rows: np.ndarray, num_row_blocks: int, ro
     to one block, so the nonzeros are block by block, each block column-major
     (``np.ravel(order='F')``).
     """
-    block_rows = np.asarray(block_rows)
-    block_cols = np.arange(len(block_rows)) if block_cols is None else np.asarray(block_cols)
+    block_rows = np.asarray(block_rows, dtype=int)
+    block_cols = np.arange(len(block_rows)) if block_cols is None \
+        else np.asarray(block_cols, dtype=int)
     num_col_blocks = len(block_rows) if num_col_blocks is None else num_col_blocks
-    heights = np.broadcast_to(np.asarray(rows), (num_row_blocks,))
+    heights = np.broadcast_to(np.asarray(rows), (num_row_blocks,)).astype(int)
     starts = np.concatenate([[0], np.cumsum(heights)])
-    row_index = np.concatenate([np.tile(starts[r] + np.arange(heights[r]), cols)
-                                for r in block_rows]).astype(int)
-    col_index = np.concatenate([np.repeat(c * cols + np.arange(cols), heights[r])
-                                for c, r in zip(block_cols, block_rows)]).astype(int)
+    # Every block column-major: for block b, column c of cols, rows 0..h_b - 1.
+    block_heights = heights[block_rows]
+    per_column = np.repeat(block_heights, cols)  # (sum_b cols,) heights
+    first_row = np.repeat(starts[block_rows], cols)
+    column = (block_cols[:, None] * cols + np.arange(cols)).ravel()
+    offsets = np.concatenate([[0], np.cumsum(per_column)])[:-1]
+    within = np.arange(int(per_column.sum())) - np.repeat(offsets, per_column)
+    row_index = np.repeat(first_row, per_column) + within
+    col_index = np.repeat(column, per_column)
     sparsity = ca.Sparsity.triplet(int(starts[-1]), num_col_blocks * cols,
                                    row_index.tolist(), col_index.tolist())
     values = ca.MX.sym(name, sparsity.nnz())
@@ -265,9 +274,10 @@ class OcpStructure:
         # wrenches (6 per slot per step) of the 'contact_wrench' formulation. tau is a
         # variable so that the only nonlinear rows are tau = p x f (3 per step) and every
         # cone row is linear, with its coefficients in one sparse parameter matrix.
-        sizes = [3 * (n + 1), 3 * (n + 1), 3 * n, 3 * (n + 1), per_slot * slots * (n + 1)]
-        x = ca.MX.sym('x', sum(sizes))
-        parts = ca.vertsplit(x, list(np.cumsum([0] + sizes)))
+        layout = DecisionLayout(n, per_slot * slots * (n + 1))
+        x = ca.MX.sym('x', layout.size)
+        parts = ca.vertsplit(x, list(layout.offsets) + [layout.size])
+        contact_start = layout.offsets[4]
         positions = ca.reshape(parts[0], 3, n + 1)  # [m]
         velocities = ca.reshape(parts[1], 3, n + 1)  # [m/s]
         accelerations = ca.reshape(parts[2], 3, n)  # [m/s^2]
@@ -281,11 +291,19 @@ class OcpStructure:
         inputs = ca.horzcat(accelerations, ca.MX.zeros(3, 1))
         forces = ca.repmat(gravity_unit, 1, n + 1) - inputs * inverse_gravity
         wrenches = ca.vec(ca.vertcat(forces, torques))  # (6 (N + 1),), step by step
+        torque_rows = ca.vec(torques - ca.cross(positions, forces))
         constraints = [
             ca.vec(positions[:, 1:] - positions[:, :-1] - dt * velocities[:, :-1]),
             ca.vec(velocities[:, 1:] - velocities[:, :-1] - dt * accelerations),
-            ca.vec(torques - ca.cross(positions, forces)),
+            torque_rows,
         ]
+        # The Jacobian, block by block in the same order, written out (ocp_derivatives):
+        # building it is much cheaper than differentiating the graph.
+        dynamics_constant, dynamics_slope = compute_dynamics_jacobian(layout)
+        wrench_u, wrench_tau = compute_wrench_jacobian(layout)
+        wrench_jacobian = inverse_gravity * ca.MX(wrench_u) + ca.MX(wrench_tau)
+        jacobian = [ca.MX(dynamics_constant) + dt * ca.MX(dynamics_slope),
+                    compute_torque_jacobian(layout, positions, forces, inverse_gravity)]
         steps = np.arange(n + 1)
         # Constraint families with the step of each of their rows.
         self.families = [('dynamics', np.tile(np.repeat(steps[:-1], 3), 2)),
@@ -294,11 +312,13 @@ class OcpStructure:
             faces, values = _block_diagonal_parameter('U', n + 1, np.array(self.face_rows), 6)
             parameters.append(values)
             constraints.append(ca.mtimes(faces, wrenches))
+            jacobian.append(ca.mtimes(faces, wrench_jacobian))
             self.families.append(('giwc', np.repeat(steps, self.face_rows)))
         elif formulation == 'span':
             spans, span_values = _block_parameter('V', n + 1, slots, per_slot)
             parameters.append(span_values)
             constraints.append(wrenches + ca.mtimes(spans, parts[4]))
+            jacobian.append(wrench_jacobian + pad_columns(spans, contact_start, layout.size))
             self.families.append(('balance', np.repeat(steps, 6)))
         else:
             maps, map_values = _block_parameter('A', n + 1, slots, 6)
@@ -310,16 +330,38 @@ class OcpStructure:
             parameters += [map_values, face_values]
             contact = parts[4]  # body weights, surface frames, step by step then slot
             constraints += [wrenches + ca.mtimes(maps, contact), ca.mtimes(faces, contact)]
+            jacobian += [wrench_jacobian + pad_columns(maps, contact_start, layout.size),
+                         pad_columns(faces, contact_start, layout.size)]
             self.families += [('balance', np.repeat(steps, 6)),
                               ('giwc', np.repeat(active // slots, SURFACE_ROWS))]
         if velocity_axis:
-            constraints.append(ca.mtimes(axis.T, velocities).T)
+            axis_rows = ca.mtimes(axis.T, velocities).T
+            constraints.append(axis_rows)
+            jacobian.append(ca.jacobian(axis_rows, x))
             self.families.append(('velocity_axis', steps))
         g = ca.vertcat(*constraints)
         p = ca.vertcat(*parameters)
         cost = ca.sumsqr(accelerations) * dt  # [m^2/s^3]
         self._nlp = {'x': x, 'p': p, 'f': cost, 'g': g}
+        # Only the torque rows are nonlinear: the Lagrangian's Hessian is the cost's plus
+        # theirs, written out too.
+        objective_weight = ca.MX.sym('lam_f')
+        multipliers = ca.MX.sym('lam_g', g.shape[0])
+        torque_start = 6 * n
+        hessian = compute_lagrangian_hessian(
+            layout, multipliers[torque_start:torque_start + 3 * (n + 1)], objective_weight,
+            dt, inverse_gravity)
+        derivatives = {
+            'grad_f': ca.Function('nlp_grad_f', [x, p], [cost, ca.gradient(cost, x)],
+                                  ['x', 'p'], ['f', 'grad_f_x']),
+            'jac_g': ca.Function('nlp_jac_g', [x, p], [g, ca.vertcat(*jacobian)], ['x', 'p'],
+                                 ['g', 'jac_g_x']),
+            'hess_lag': ca.Function('nlp_hess_l', [x, p, objective_weight, multipliers],
+                                    [hessian],
+                                    ['x', 'p', 'lam_f', 'lam_g'], ['triu_hess_gamma_x_x']),
+        }
         self._options = {
+            **derivatives,
             'ipopt.print_level': 0, 'print_time': False, 'ipopt.sb': 'yes',
             'ipopt.max_iter': settings.max_iter, 'ipopt.tol': settings.tol,
             'ipopt.max_wall_time': settings.max_wall_time,

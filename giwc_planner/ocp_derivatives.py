@@ -1,0 +1,228 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Constant parts of the CoM problem's constraint Jacobian, written out instead of derived.
+
+Every constraint row of :class:`giwc_planner.ocp.OcpStructure` is linear in the decision
+vector except the three torque rows per step (``tau = p x f``), so its Jacobian is mostly
+known in closed form: the Euler rows are +-1 and ``-dt``, and the wrench of step ``k``,
+``w_k = (g_hat - u_k / |g|, tau_k)``, has a constant derivative. Building these blocks
+from index patterns costs far less than CasADi's algorithmic differentiation of the
+sparse MX graph (about 10 ms of a 20 ms problem build), and
+``test/test_ocp_derivatives.py`` checks them against CasADi's own Jacobian.
+
+Decision vector layout (see :class:`DecisionLayout`): ``p`` (3, N+1), ``v`` (3, N+1),
+``u`` (3, N), ``tau`` (3, N+1), then the contact variables; each block step by step.
+"""
+
+from dataclasses import dataclass
+from typing import Tuple
+
+import casadi as ca
+import numpy as np
+
+
+@dataclass(frozen=True)
+class DecisionLayout:
+    """
+    Offsets of the blocks of the decision vector.
+
+    Attributes
+    ----------
+    num_steps : int
+        Horizon ``N``.
+    num_contact : int
+        Length of the contact-variable block.
+
+    """
+
+    num_steps: int
+    num_contact: int
+
+    @property
+    def sizes(self) -> Tuple[int, int, int, int, int]:
+        """Return the sizes of the p, v, u, tau and contact blocks."""
+        n = self.num_steps
+        return (3 * (n + 1), 3 * (n + 1), 3 * n, 3 * (n + 1), self.num_contact)
+
+    @property
+    def offsets(self) -> Tuple[int, int, int, int, int]:
+        """Return the first index of the p, v, u, tau and contact blocks."""
+        return tuple(int(o) for o in np.cumsum((0,) + self.sizes[:-1]))
+
+    @property
+    def size(self) -> int:
+        """Return the length of the decision vector."""
+        return int(sum(self.sizes))
+
+
+def _sparse(rows: np.ndarray, cols: np.ndarray, values: np.ndarray,
+            shape: Tuple[int, int]) -> ca.DM:
+    return ca.DM.triplet(rows.astype(int).tolist(), cols.astype(int).tolist(),
+                         ca.DM(values.astype(float)), shape[0], shape[1])
+
+
+def compute_dynamics_jacobian(layout: DecisionLayout) -> Tuple[ca.DM, ca.DM]:
+    """
+    Return the Jacobian of the explicit Euler rows as ``constant + dt * slope``.
+
+    Rows ``3 k + i``: ``p_{k+1,i} - p_{k,i} - dt v_{k,i}``; rows ``3 N + 3 k + i``:
+    ``v_{k+1,i} - v_{k,i} - dt u_{k,i}``.
+
+    Returns
+    -------
+    tuple of ca.DM
+        Both of shape (6 N, size).
+
+    """
+    n = layout.num_steps
+    p0, v0, u0, _, _ = layout.offsets
+    index = np.arange(3 * n)  # 3 k + i
+    rows = np.concatenate([index, index, index + 3 * n, index + 3 * n])
+    cols = np.concatenate([p0 + index + 3, p0 + index, v0 + index + 3, v0 + index])
+    values = np.concatenate([np.ones(3 * n), -np.ones(3 * n), np.ones(3 * n),
+                             -np.ones(3 * n)])
+    shape = (6 * n, layout.size)
+    constant = _sparse(rows, cols, values, shape)
+    slope = _sparse(np.concatenate([index, index + 3 * n]),
+                    np.concatenate([v0 + index, u0 + index]), -np.ones(6 * n), shape)
+    return constant, slope
+
+
+def compute_wrench_jacobian(layout: DecisionLayout) -> Tuple[ca.DM, ca.DM]:
+    """
+    Return the Jacobian of the stacked wrenches as ``per_inverse_gravity / |g| + constant``.
+
+    Wrench ``6 k + j`` is ``f_{k,j} = g_hat_j - u_{k,j} / |g|`` for ``j < 3`` (``u_N = 0``)
+    and ``tau_{k,j-3}`` otherwise.
+
+    Returns
+    -------
+    tuple of ca.DM
+        Both of shape (6 (N + 1), size): the ``u`` part (to multiply by ``1 / |g|``) and
+        the ``tau`` part.
+
+    """
+    n = layout.num_steps
+    _, _, u0, t0, _ = layout.offsets
+    shape = (6 * (n + 1), layout.size)
+    steps, axes = np.divmod(np.arange(3 * n), 3)
+    per_inverse_gravity = _sparse(6 * steps + axes, u0 + 3 * steps + axes, -np.ones(3 * n),
+                                  shape)
+    steps, axes = np.divmod(np.arange(3 * (n + 1)), 3)
+    constant = _sparse(6 * steps + 3 + axes, t0 + 3 * steps + axes, np.ones(3 * (n + 1)),
+                       shape)
+    return per_inverse_gravity, constant
+
+
+def pad_columns(block: ca.MX, first_column: int, total_columns: int) -> ca.MX:
+    """Return ``block`` placed at column ``first_column`` of a wider all-zero MX."""
+    rows = block.shape[0]
+    parts = [ca.MX(rows, first_column), block]
+    rest = total_columns - first_column - block.shape[1]
+    if rest:
+        parts.append(ca.MX(rows, rest))
+    return ca.horzcat(*parts)
+
+
+#: Entries of the cross-product matrix ``[a]x`` (``[a]x b = a x b``): (row, column, index
+#: of ``a``, sign).
+_SKEW_ENTRIES = ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 0, 2, 1.0), (1, 2, 0, -1.0),
+                 (2, 0, 1, -1.0), (2, 1, 0, 1.0))
+
+
+def _assemble(rows: list, cols: list, values: list, shape: Tuple[int, int]) -> ca.MX:
+    """Return the sparse MX with nonzeros ``values`` (MX column vectors) at the triplets."""
+    rows, cols = np.concatenate(rows), np.concatenate(cols)
+    sparsity = ca.Sparsity.triplet(shape[0], shape[1], rows.tolist(), cols.tolist())
+    order = np.lexsort((rows, cols))  # CasADi stores nonzeros column by column
+    return ca.MX(sparsity, ca.vertcat(*values)[order.tolist()])
+
+
+def compute_torque_jacobian(layout: DecisionLayout, positions: ca.MX, forces: ca.MX,
+                            inverse_gravity: ca.MX) -> ca.MX:
+    """
+    Return the Jacobian of the torque rows ``c_k = tau_k - p_k x f_k``.
+
+    ``dc/dtau = I``, ``dc/dp = [f]x`` and ``dc/du = [p]x / |g|`` (from ``f = g_hat -
+    u / |g|``; ``u_N = 0``).
+
+    Parameters
+    ----------
+    layout : DecisionLayout
+        The decision vector.
+    positions, forces : ca.MX
+        Shape (3, N + 1), ``p_k`` [m] and ``f_k`` [body weights].
+    inverse_gravity : ca.MX
+        ``1 / |g|`` [s^2/m].
+
+    Returns
+    -------
+    ca.MX
+        Shape (3 (N + 1), size).
+
+    """
+    n = layout.num_steps
+    p0, _, u0, t0, _ = layout.offsets
+    all_steps, some_steps = np.arange(n + 1), np.arange(n)
+    rows = [3 * all_steps[:, None] + np.arange(3)]
+    cols = [t0 + 3 * all_steps[:, None] + np.arange(3)]
+    values = [ca.MX.ones(3 * (n + 1), 1)]
+    rows[0], cols[0] = rows[0].ravel(), cols[0].ravel()
+    for i, j, index, sign in _SKEW_ENTRIES:
+        rows += [3 * all_steps + i, 3 * some_steps + i]
+        cols += [p0 + 3 * all_steps + j, u0 + 3 * some_steps + j]
+        values += [sign * forces[index, :].T,
+                   (sign * inverse_gravity) * positions[index, :n].T]
+    return _assemble(rows, cols, values, (3 * (n + 1), layout.size))
+
+
+def compute_lagrangian_hessian(layout: DecisionLayout, torque_multipliers: ca.MX,
+                               objective_weight: ca.MX, dt: ca.MX,
+                               inverse_gravity: ca.MX) -> ca.MX:
+    """
+    Return the upper triangle of the Hessian of the Lagrangian.
+
+    The cost ``dt |u|^2`` gives ``2 dt lam_f`` on the ``u`` diagonal; a torque row's
+    multiplier ``mu_k`` gives ``d2/dp_k du_k (-mu_k . (p_k x f_k)) = -[mu_k]x / |g|``;
+    every other row is linear.
+
+    Parameters
+    ----------
+    layout : DecisionLayout
+        The decision vector.
+    torque_multipliers : ca.MX
+        Shape (3 (N + 1),), the multipliers of the torque rows, step by step.
+    objective_weight, dt, inverse_gravity : ca.MX
+        ``lam_f``, the step [s] and ``1 / |g|`` [s^2/m].
+
+    Returns
+    -------
+    ca.MX
+        Shape (size, size), upper triangular (``p`` comes before ``u``).
+
+    """
+    n = layout.num_steps
+    p0, _, u0, _, _ = layout.offsets
+    steps = np.arange(n)
+    multipliers = ca.reshape(torque_multipliers, 3, n + 1)
+    rows = [u0 + np.arange(3 * n)]
+    cols = [u0 + np.arange(3 * n)]
+    values = [ca.repmat(2.0 * dt * objective_weight, 3 * n, 1)]
+    for i, j, index, sign in _SKEW_ENTRIES:
+        rows.append(p0 + 3 * steps + i)
+        cols.append(u0 + 3 * steps + j)
+        values.append((-sign * inverse_gravity) * multipliers[index, :n].T)
+    return _assemble(rows, cols, values, (layout.size, layout.size))
