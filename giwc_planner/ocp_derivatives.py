@@ -143,12 +143,29 @@ _SKEW_ENTRIES = ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 0, 2, 1.0), (1, 2, 0, -1.0
                  (2, 0, 1, -1.0), (2, 1, 0, 1.0))
 
 
-def _assemble(rows: list, cols: list, values: list, shape: Tuple[int, int]) -> ca.MX:
-    """Return the sparse MX with nonzeros ``values`` (MX column vectors) at the triplets."""
+def _signed_selection(entries: list, source_rows: int) -> ca.DM:
+    """
+    Return the sparse matrix picking ``sign * source[index]`` for each ``(index, sign)``.
+
+    Parameters
+    ----------
+    entries : list of (np.ndarray, float)
+        Source indices and the sign applied to them, block by block.
+    source_rows : int
+        Length of the source vector.
+
+    """
+    indices = np.concatenate([index for index, _ in entries])
+    signs = np.concatenate([np.full(len(index), sign) for index, sign in entries])
+    return _sparse(np.arange(len(indices)), indices, signs, (len(indices), source_rows))
+
+
+def _assemble(rows: list, cols: list, values: ca.MX, shape: Tuple[int, int]) -> ca.MX:
+    """Return the sparse MX with nonzeros ``values`` (one MX column) at the triplets."""
     rows, cols = np.concatenate(rows), np.concatenate(cols)
     sparsity = ca.Sparsity.triplet(shape[0], shape[1], rows.tolist(), cols.tolist())
     order = np.lexsort((rows, cols))  # CasADi stores nonzeros column by column
-    return ca.MX(sparsity, ca.vertcat(*values)[order.tolist()])
+    return ca.MX(sparsity, values[order.tolist()])
 
 
 def compute_torque_jacobian(layout: DecisionLayout, positions: ca.MX, forces: ca.MX,
@@ -177,15 +194,22 @@ def compute_torque_jacobian(layout: DecisionLayout, positions: ca.MX, forces: ca
     n = layout.num_steps
     p0, _, u0, t0, _ = layout.offsets
     all_steps, some_steps = np.arange(n + 1), np.arange(n)
-    rows = [3 * all_steps[:, None] + np.arange(3)]
-    cols = [t0 + 3 * all_steps[:, None] + np.arange(3)]
-    values = [ca.MX.ones(3 * (n + 1), 1)]
-    rows[0], cols[0] = rows[0].ravel(), cols[0].ravel()
+    rows = [np.arange(3 * (n + 1))]
+    cols = [t0 + np.arange(3 * (n + 1))]
+    force_entries, position_entries = [], []
     for i, j, index, sign in _SKEW_ENTRIES:
-        rows += [3 * all_steps + i, 3 * some_steps + i]
-        cols += [p0 + 3 * all_steps + j, u0 + 3 * some_steps + j]
-        values += [sign * forces[index, :].T,
-                   (sign * inverse_gravity) * positions[index, :n].T]
+        rows.append(3 * all_steps + i)
+        cols.append(p0 + 3 * all_steps + j)
+        force_entries.append((3 * all_steps + index, sign))
+    for i, j, index, sign in _SKEW_ENTRIES:
+        rows.append(3 * some_steps + i)
+        cols.append(u0 + 3 * some_steps + j)
+        position_entries.append((3 * some_steps + index, sign))
+    values = ca.vertcat(
+        ca.MX.ones(3 * (n + 1), 1),
+        ca.mtimes(ca.MX(_signed_selection(force_entries, 3 * (n + 1))), ca.vec(forces)),
+        inverse_gravity * ca.mtimes(ca.MX(_signed_selection(position_entries, 3 * (n + 1))),
+                                    ca.vec(positions)))
     return _assemble(rows, cols, values, (3 * (n + 1), layout.size))
 
 
@@ -217,12 +241,15 @@ def compute_lagrangian_hessian(layout: DecisionLayout, torque_multipliers: ca.MX
     n = layout.num_steps
     p0, _, u0, _, _ = layout.offsets
     steps = np.arange(n)
-    multipliers = ca.reshape(torque_multipliers, 3, n + 1)
     rows = [u0 + np.arange(3 * n)]
     cols = [u0 + np.arange(3 * n)]
-    values = [ca.repmat(2.0 * dt * objective_weight, 3 * n, 1)]
+    entries = []
     for i, j, index, sign in _SKEW_ENTRIES:
         rows.append(p0 + 3 * steps + i)
         cols.append(u0 + 3 * steps + j)
-        values.append((-sign * inverse_gravity) * multipliers[index, :n].T)
+        entries.append((3 * steps + index, -sign))
+    values = ca.vertcat(
+        ca.repmat(2.0 * dt * objective_weight, 3 * n, 1),
+        inverse_gravity * ca.mtimes(ca.MX(_signed_selection(entries, 3 * (n + 1))),
+                                    torque_multipliers))
     return _assemble(rows, cols, values, (layout.size, layout.size))
