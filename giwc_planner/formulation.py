@@ -15,53 +15,62 @@
 """
 Choice of the constraint formulation for a contact sequence (``formulation: auto``).
 
-The three formulations describe the same feasible set; they differ in cost. ``face`` pays
-a double description per new stance and then one row per GIWC face at every step, which
-is cheap when the face forms are small: one contact (16 closed-form rows), two surfaces
-that share one orientation (16-38 rows), or force closure (no row at all). With a third
-contact or differently oriented surfaces the face forms grow to 50-300 rows and
-``span`` (16 non-negative weights per contact, no double description) is 1.3-3x faster.
-On force closure the reverse holds: ``span`` has unbounded weights (the squeeze) and takes
-4-5x longer than ``face``. ``benchmarks/README.md`` has the measurements.
+The three formulations describe the same feasible set; they differ in cost. ``span``
+(16 non-negative weights per contact) needs no double description and solves as fast as
+``face`` or faster on every walk measured here, so the cone computations ``face`` needs
+first make it the slower one. The exception is force closure (hands squeezing facing
+walls): the GIWC is all of R^6, ``face`` has no row at all for that stance, while
+``span``'s weights are unbounded along the squeeze and IPOPT needs 4-5x longer.
+``benchmarks/README.md`` has the measurements.
 """
 
-from typing import Sequence
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 
 from .contact import ContactSurface
-from .giwc import is_force_closure
-
-#: Surfaces whose rotation matrices differ by less than this (entrywise) share one
-#: orientation.
-SAME_ORIENTATION_TOLERANCE = 1e-9
-#: Most contacts in a stance of one orientation whose face form counts as small.
-SMALL_FACE_CONTACTS = 2
+from .giwc import are_forces_pointed, compute_giwc, compute_stance_span, Giwc
 
 
-def _has_one_orientation(surfaces: Sequence[ContactSurface]) -> bool:
-    first = surfaces[0].rotation
-    return all(np.max(np.abs(surface.rotation - first)) <= SAME_ORIENTATION_TOLERANCE
-               for surface in surfaces[1:])
+def is_force_pointed(surfaces: Sequence[ContactSurface]) -> bool:
+    """Return whether the stance's unit contact forces pass :func:`are_forces_pointed`."""
+    forces = compute_stance_span(surfaces)[:3]
+    return are_forces_pointed(forces / np.linalg.norm(forces, axis=0))
 
 
-def has_small_face_form(surfaces: Sequence[ContactSurface]) -> bool:
-    """Return whether a stance's GIWC face form is cheap: see the module docstring."""
-    if len(surfaces) <= 1:
-        return True
-    if len(surfaces) <= SMALL_FACE_CONTACTS and _has_one_orientation(surfaces):
-        return True
-    return is_force_closure(surfaces)
-
-
-def choose_formulation(stances: Sequence[Sequence[ContactSurface]]) -> str:
+def is_force_closure(surfaces: Sequence[ContactSurface],
+                     cone_of: Optional[Callable[[Sequence[ContactSurface]], Giwc]] = None
+                     ) -> bool:
     """
-    Return ``'face'`` if every stance has a small face form, else ``'span'``.
+    Return whether a stance's GIWC is all of R^6.
+
+    Parameters
+    ----------
+    surfaces : sequence of ContactSurface
+        The stance.
+    cone_of : callable, optional
+        Returns the stance's :class:`Giwc` (for example a planner's cache, so that the cone
+        is computed once); default :func:`compute_giwc`. Called only when the cheap test
+        :func:`is_force_pointed` cannot decide.
+
+    """
+    if len(surfaces) < 2 or is_force_pointed(surfaces):
+        return False
+    return (cone_of or compute_giwc)(surfaces).num_rows == 0
+
+
+def choose_formulation(stances: Sequence[Sequence[ContactSurface]],
+                       cone_of: Optional[Callable[[Sequence[ContactSurface]], Giwc]] = None
+                       ) -> str:
+    """
+    Return ``'face'`` if some stance is force closure, else ``'span'``.
 
     Parameters
     ----------
     stances : sequence of sequence of ContactSurface
         The active surfaces of each stance of the sequence.
+    cone_of : callable, optional
+        See :func:`is_force_closure`.
 
     Returns
     -------
@@ -69,4 +78,5 @@ def choose_formulation(stances: Sequence[Sequence[ContactSurface]]) -> str:
         A formulation of :data:`giwc_planner.settings.FORMULATIONS`.
 
     """
-    return 'face' if all(has_small_face_form(surfaces) for surfaces in stances) else 'span'
+    closure = any(is_force_closure(surfaces, cone_of) for surfaces in stances)
+    return 'face' if closure else 'span'

@@ -243,13 +243,30 @@ def _compute_nnls_ray_residual(faces: np.ndarray, generators: np.ndarray) -> flo
     return worst
 
 
+def are_forces_pointed(forces: np.ndarray) -> bool:
+    """
+    Return whether the sum of the force columns has a positive product with each of them.
+
+    Then no positive combination of the forces is zero, so a cone with these force parts
+    is not all of R^6 (not force closure). Cheap and sufficient; true for every stance on
+    floors, steps and slopes.
+
+    Parameters
+    ----------
+    forces : np.ndarray
+        Shape (3, k), force parts of the generators (any positive scaling per column).
+
+    """
+    direction = forces.sum(axis=1)
+    return bool(np.linalg.norm(direction) > 0.0 and float(np.min(direction @ forces)) > 0.0)
+
+
 def _compute_full_space_residual(generators: np.ndarray) -> float:
     """
     Return the worst NNLS residual of the unit vectors ``+-e_i`` on the generators.
 
-    A cheap test runs first: when some direction ``d`` has ``d @ f > 0`` for every
-    generator's force part ``f``, the cone is pointed in force, certainly not R^6, and
-    ``inf`` is returned without NNLS.
+    A cheap test runs first: when :func:`are_forces_pointed`, the cone is certainly not
+    R^6 and ``inf`` is returned without NNLS.
 
     Parameters
     ----------
@@ -262,9 +279,7 @@ def _compute_full_space_residual(generators: np.ndarray) -> float:
         0 (up to rounding) when the generators positively span R^6.
 
     """
-    forces = generators[:3]
-    direction = forces.sum(axis=1)
-    if np.linalg.norm(direction) > 0.0 and float(np.min(direction @ forces)) > 0.0:
+    if are_forces_pointed(generators[:3]):
         return float('inf')
     worst = 0.0
     for axis in np.vstack([np.eye(6), -np.eye(6)]):
@@ -273,12 +288,6 @@ def _compute_full_space_residual(generators: np.ndarray) -> float:
         if worst > FULL_SPACE_TOLERANCE:
             break
     return worst
-
-
-def is_force_closure(surfaces: Sequence[ContactSurface]) -> bool:
-    """Return whether the stance's contact wrenches positively span all of R^6."""
-    conditioned, _, _ = _compute_conditioned_span(surfaces)
-    return _compute_full_space_residual(conditioned) <= FULL_SPACE_TOLERANCE
 
 
 def map_conditioned_faces(faces: np.ndarray, centroid: np.ndarray, radius: float) -> np.ndarray:

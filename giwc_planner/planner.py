@@ -172,7 +172,7 @@ class Planner:
         if self.settings.formulation != 'auto':
             return self.settings.formulation
         return choose_formulation([stance_surfaces(sequence, stance)
-                                   for stance in schedule.stances])
+                                   for stance in schedule.stances], self.cones.get)
 
     def _get_structure(self, num_steps: int, formulation: str, width: int,
                        face_rows: Tuple[int, ...] = (),

@@ -56,9 +56,9 @@ class PlannerSettings:
         ``'face'`` (``U_giwc w_gi <= 0``, seed eq. 11), ``'contact_wrench'``
         (per-contact wrenches in their closed-form cones) or ``'span'`` (non-negative
         weights on every corner's friction-pyramid edges); the last two need no double
-        description. ``'auto'`` (default) takes ``'face'`` when every stance's face form
-        is small or free (one contact, surfaces in one orientation, force closure) and
-        ``'span'`` otherwise; the plan reports the one used.
+        description. ``'auto'`` (default) takes ``'face'`` when a stance is force closure
+        (its face form is empty, and span weights would be unbounded) and ``'span'``
+        otherwise; the plan reports the one used.
     positive_velocity_axis : tuple of float or None
         If set, ``v . axis >= 0`` at every step (the seed's walking-direction constraint).
     allow_flight : bool

@@ -187,7 +187,7 @@ def test_recording_read_by_rosbags(node, runs, bag):
 
 def test_status_values_round_trip(runs):
     """Every plan's status carries its steps, formulation ('auto' resolved) and status."""
-    expected = {'box': 'span', 'flat_straight': 'face', 'oblique': 'span', 'stairs': 'face',
+    expected = {'box': 'span', 'flat_straight': 'span', 'oblique': 'span', 'stairs': 'span',
                 'wall_climb': 'face'}
     for name, (_, status, _, _, stamp_ns) in runs.items():
         assert status['sequence_stamp'] == str(stamp_ns)

@@ -23,7 +23,8 @@ the separate LP of :mod:`giwc_planner.checks` (not by the face matrix of the sol
 from giwc_planner.checks import check_trajectory, compute_height_band
 from giwc_planner.contact import make_surface
 from giwc_planner.exceptions import ContactError, InfeasibleStanceError, OcpFailed
-from giwc_planner.formulation import choose_formulation, has_small_face_form
+from giwc_planner.formulation import choose_formulation, is_force_closure, is_force_pointed
+from giwc_planner.giwc import compute_giwc
 from giwc_planner.planner import Planner
 from giwc_planner.scenarios import list_scenarios, load_scenario
 from giwc_planner.schedule import ContactPhase, ContactSequence, stance_surfaces
@@ -217,27 +218,27 @@ def test_planner_limits_reject_hostile_sizes():
 
 
 @pytest.mark.parametrize('name, expected', [
-    ('flat_straight', 'face'), ('stairs', 'face'), ('stairs_slow', 'face'),
+    ('flat_straight', 'span'), ('stairs', 'span'), ('stairs_slow', 'span'),
     ('wall_climb', 'face'), ('wall_climb_vertical', 'face'),
     ('flat_sinusoidal', 'span'), ('oblique', 'span'), ('sinusoidal_ground', 'span'),
     ('box', 'span'),
 ])
-def test_auto_formulation_picks_the_cheap_one(name, expected):
-    """'auto' takes face on parallel feet and force closure, span on mixed orientations."""
+def test_auto_formulation_takes_face_for_force_closure_only(name, expected):
+    """'auto' takes face where a stance is force closure (wall climbs), span elsewhere."""
     scenario = load_scenario(name)
     schedule = Planner(DEFAULTS).compute_schedule(scenario.sequence)
     stances = [stance_surfaces(scenario.sequence, stance) for stance in schedule.stances]
     assert choose_formulation(stances) == expected
-    # Tilting one foot of a parallel stance by a hair makes its face form large.
-    if expected == 'face' and not name.startswith('wall'):
-        double = next(s for s in stances if len(s) == 2)
-        tilted = [double[0], make_surface(double[1].center, (1e-3, 0.0, 0.0))]
-        assert not has_small_face_form(tilted)
+    closure = [is_force_closure(surfaces) for surfaces in stances]
+    # The cheap test never calls a stance pointed that the cone says is force closure.
+    for surfaces, closed in zip(stances, closure):
+        assert not (closed and is_force_pointed(surfaces))
+        assert closed == (len(surfaces) > 1 and compute_giwc(surfaces).num_rows == 0)
 
 
 def test_auto_plan_reports_and_matches_its_formulation():
     """An 'auto' plan names the formulation it used and equals that formulation's plan."""
-    for name, expected in (('stairs', 'face'), ('box', 'span')):
+    for name, expected in (('wall_climb', 'face'), ('box', 'span')):
         auto = plan_of(name, 'auto')[2]
         assert auto.formulation == expected
         np.testing.assert_allclose(auto.positions, plan_of(name, expected)[2].positions,
