@@ -550,15 +550,28 @@ def compute_canonical_stance(surfaces: Sequence[ContactSurface],
     best = None
     for reference in surfaces:
         rotation_t = reference.rotation.T
-        local = [ContactSurface(center=rotation_t @ (s.center - reference.center),
-                                rotation=rotation_t @ s.rotation, length=s.length,
-                                width=s.width, mu=s.mu, friction_model=s.friction_model,
-                                name=s.name) for s in surfaces]
-        keyed = sorted(((s.key(decimals), i) for i, s in enumerate(local)))
+        # Keys first (cheap, no validation); surfaces are built for the winner only.
+        poses = [(rotation_t @ (s.center - reference.center), rotation_t @ s.rotation)
+                 for s in surfaces]
+        keyed = sorted((_relative_key(s, center, rotation, decimals), i)
+                       for i, (s, (center, rotation)) in enumerate(zip(surfaces, poses)))
         key = tuple(k for k, _ in keyed)
         if best is None or key < best[0]:
-            best = (key, reference, [local[i] for _, i in keyed])
-    return best
+            best = (key, reference, poses, [i for _, i in keyed])
+    key, reference, poses, order = best
+    local = [ContactSurface(center=poses[i][0], rotation=poses[i][1],
+                            length=surfaces[i].length, width=surfaces[i].width,
+                            mu=surfaces[i].mu, friction_model=surfaces[i].friction_model,
+                            name=surfaces[i].name) for i in order]
+    return key, reference, local
+
+
+def _relative_key(surface: ContactSurface, center: np.ndarray, rotation: np.ndarray,
+                  decimals: int) -> tuple:
+    """Return ``ContactSurface.key`` of ``surface`` moved to the pose (center, rotation)."""
+    return (tuple(np.round(center, decimals)), tuple(np.round(rotation, decimals).ravel()),
+            round(surface.length, decimals), round(surface.width, decimals),
+            round(surface.mu, decimals), surface.friction_model)
 
 
 def transform_giwc(cone: Giwc, rotation: np.ndarray, position: np.ndarray,

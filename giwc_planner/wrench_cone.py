@@ -29,6 +29,8 @@ Both are in the **surface frame at the surface center**. :func:`compute_surface_
 gives the 6x6 map to the world frame about a reference point.
 """
 
+from functools import lru_cache
+
 import numpy as np
 
 from .contact import compute_skew, ContactSurface
@@ -58,15 +60,24 @@ def compute_surface_span(surface: ContactSurface) -> np.ndarray:
     -------
     np.ndarray
         Shape (6, 16), columns are wrenches (f [N], tau [N m]) per unit force, at the
-        surface center, surface frame.
+        surface center, surface frame (corner by corner, four pyramid edges each).
+        Read-only: the same array is returned for surfaces of one size and friction.
 
     """
-    pyramid = compute_pyramid_span(surface.pyramid_mu)
+    return _compute_rectangle_span(surface.half_length, surface.half_width,
+                                   surface.pyramid_mu)
+
+
+@lru_cache(maxsize=256)
+def _compute_rectangle_span(half_length: float, half_width: float, mu: float) -> np.ndarray:
+    pyramid = compute_pyramid_span(mu)
+    x, y = half_length, half_width
     columns = []
-    for corner in surface.vertices_in_surface():
-        torques = compute_skew(corner) @ pyramid
-        columns.append(np.vstack([pyramid, torques]))
-    return np.hstack(columns)
+    for corner in ((x, y, 0.0), (-x, y, 0.0), (-x, -y, 0.0), (x, -y, 0.0)):
+        columns.append(np.vstack([pyramid, compute_skew(np.array(corner)) @ pyramid]))
+    span = np.hstack(columns)
+    span.setflags(write=False)
+    return span
 
 
 def compute_surface_face(surface: ContactSurface) -> np.ndarray:
