@@ -47,8 +47,7 @@ from scipy.optimize import nnls
 
 from .exceptions import OcpFailed
 from .ocp_derivatives import (compute_dynamics_jacobian, compute_lagrangian_hessian,
-                              compute_torque_jacobian, compute_wrench_jacobian,
-                              DecisionLayout, pad_columns)
+                              compute_wrench_jacobian, DecisionLayout, pad_columns)
 from .schedule import ContactSequence, stance_surfaces, StanceSchedule
 from .settings import PlannerSettings
 from .wrench_cone import compute_surface_face, compute_surface_span, compute_surface_to_world
@@ -270,18 +269,17 @@ class OcpStructure:
         n = num_steps
         slots = 0 if formulation == 'face' else width
         per_slot = CONTACT_VARIABLES[formulation]
-        # Decision vector: p (3, N+1), v (3, N+1), u (3, N), tau (3, N+1), then the contact
-        # wrenches (6 per slot per step) of the 'contact_wrench' formulation. tau is a
-        # variable so that the only nonlinear rows are tau = p x f (3 per step) and every
-        # cone row is linear, with its coefficients in one sparse parameter matrix.
+        # Decision vector: p (3, N+1), v (3, N+1), u (3, N), then the contact variables
+        # (generator weights or per-contact wrenches). Every cone row is linear in the
+        # gravito-inertial wrench w_k = (f_k, p_k x f_k), whose coefficients sit in one
+        # sparse parameter matrix.
         layout = DecisionLayout(n, per_slot * slots * (n + 1))
         x = ca.MX.sym('x', layout.size)
         parts = ca.vertsplit(x, list(layout.offsets) + [layout.size])
-        contact_start = layout.offsets[4]
+        contact_start = layout.offsets[3]
         positions = ca.reshape(parts[0], 3, n + 1)  # [m]
         velocities = ca.reshape(parts[1], 3, n + 1)  # [m/s]
         accelerations = ca.reshape(parts[2], 3, n)  # [m/s^2]
-        torques = ca.reshape(parts[3], 3, n + 1)  # body weight x [m]
         gravity_unit = ca.MX.sym('g_hat', 3)  # g / |g| [-]
         axis = ca.MX.sym('axis', 3)
         dt = ca.MX.sym('dt', 1)  # [s]
@@ -290,35 +288,37 @@ class OcpStructure:
         # Gravito-inertial wrench in body weights: f = (g - u) / |g|, tau = p x f; u_N = 0.
         inputs = ca.horzcat(accelerations, ca.MX.zeros(3, 1))
         forces = ca.repmat(gravity_unit, 1, n + 1) - inputs * inverse_gravity
-        wrenches = ca.vec(ca.vertcat(forces, torques))  # (6 (N + 1),), step by step
-        torque_rows = ca.vec(torques - ca.cross(positions, forces))
+        wrenches = ca.vec(ca.vertcat(forces, ca.cross(positions, forces)))  # (6 (N + 1),)
         constraints = [
             ca.vec(positions[:, 1:] - positions[:, :-1] - dt * velocities[:, :-1]),
             ca.vec(velocities[:, 1:] - velocities[:, :-1] - dt * accelerations),
-            torque_rows,
         ]
         # The Jacobian, block by block in the same order, written out (ocp_derivatives):
         # building it is much cheaper than differentiating the graph.
         dynamics_constant, dynamics_slope = compute_dynamics_jacobian(layout)
-        wrench_u, wrench_tau = compute_wrench_jacobian(layout)
-        wrench_jacobian = inverse_gravity * ca.MX(wrench_u) + ca.MX(wrench_tau)
-        jacobian = [ca.MX(dynamics_constant) + dt * ca.MX(dynamics_slope),
-                    compute_torque_jacobian(layout, positions, forces, inverse_gravity)]
+        wrench_jacobian = compute_wrench_jacobian(layout, positions, forces, inverse_gravity)
+        jacobian = [ca.MX(dynamics_constant) + dt * ca.MX(dynamics_slope)]
         steps = np.arange(n + 1)
         # Constraint families with the step of each of their rows.
-        self.families = [('dynamics', np.tile(np.repeat(steps[:-1], 3), 2)),
-                         ('wrench', np.repeat(steps, 3))]
+        self.families = [('dynamics', np.tile(np.repeat(steps[:-1], 3), 2))]
+        multipliers = ca.MX.sym('lam_g', 6 * n + self._count_rows(n, formulation, slots)
+                                + (n + 1 if velocity_axis else 0))
+        # Multipliers of the rows after the dynamics, and the wrench-space multipliers
+        # (d rows / d w)^T lambda whose torque part weights the Hessian.
+        first = multipliers[6 * n:]
         if formulation == 'face':
             faces, values = _block_diagonal_parameter('U', n + 1, np.array(self.face_rows), 6)
             parameters.append(values)
             constraints.append(ca.mtimes(faces, wrenches))
             jacobian.append(ca.mtimes(faces, wrench_jacobian))
+            wrench_weights = ca.mtimes(faces.T, first[:sum(self.face_rows)])
             self.families.append(('giwc', np.repeat(steps, self.face_rows)))
         elif formulation == 'span':
             spans, span_values = _block_parameter('V', n + 1, slots, per_slot)
             parameters.append(span_values)
-            constraints.append(wrenches + ca.mtimes(spans, parts[4]))
+            constraints.append(wrenches + ca.mtimes(spans, parts[3]))
             jacobian.append(wrench_jacobian + pad_columns(spans, contact_start, layout.size))
+            wrench_weights = first[:6 * (n + 1)]
             self.families.append(('balance', np.repeat(steps, 6)))
         else:
             maps, map_values = _block_parameter('A', n + 1, slots, 6)
@@ -328,10 +328,11 @@ class OcpStructure:
             faces, face_values = _blocks_parameter('U', np.arange(len(active)), len(active),
                                                    SURFACE_ROWS, 6, active, slots * (n + 1))
             parameters += [map_values, face_values]
-            contact = parts[4]  # body weights, surface frames, step by step then slot
+            contact = parts[3]  # body weights, surface frames, step by step then slot
             constraints += [wrenches + ca.mtimes(maps, contact), ca.mtimes(faces, contact)]
             jacobian += [wrench_jacobian + pad_columns(maps, contact_start, layout.size),
                          pad_columns(faces, contact_start, layout.size)]
+            wrench_weights = first[:6 * (n + 1)]
             self.families += [('balance', np.repeat(steps, 6)),
                               ('giwc', np.repeat(active // slots, SURFACE_ROWS))]
         if velocity_axis:
@@ -340,17 +341,16 @@ class OcpStructure:
             jacobian.append(ca.jacobian(axis_rows, x))
             self.families.append(('velocity_axis', steps))
         g = ca.vertcat(*constraints)
+        assert g.shape[0] == multipliers.shape[0], 'row count of the multipliers'
         p = ca.vertcat(*parameters)
         cost = ca.sumsqr(accelerations) * dt  # [m^2/s^3]
         self._nlp = {'x': x, 'p': p, 'f': cost, 'g': g}
-        # Only the torque rows are nonlinear: the Lagrangian's Hessian is the cost's plus
-        # theirs, written out too.
+        # The Lagrangian's Hessian, written out too: the cost's diagonal plus the torque
+        # part of the wrench multipliers times d2 (p x f) / dp du.
         objective_weight = ca.MX.sym('lam_f')
-        multipliers = ca.MX.sym('lam_g', g.shape[0])
-        torque_start = 6 * n
-        hessian = compute_lagrangian_hessian(
-            layout, multipliers[torque_start:torque_start + 3 * (n + 1)], objective_weight,
-            dt, inverse_gravity)
+        torque_index = (6 * steps[:, None] + 3 + np.arange(3)).ravel().tolist()
+        hessian = compute_lagrangian_hessian(layout, wrench_weights[torque_index],
+                                             objective_weight, dt, inverse_gravity)
         derivatives = {
             'grad_f': ca.Function('nlp_grad_f', [x, p], [cost, ca.gradient(cost, x)],
                                   ['x', 'p'], ['f', 'grad_f_x']),
@@ -378,6 +378,14 @@ class OcpStructure:
         self.num_x = x.shape[0]
         self.num_g = g.shape[0]
         self.build_time_s = time.perf_counter() - start
+
+    def _count_rows(self, num_steps: int, formulation: str, slots: int) -> int:
+        """Return the number of constraint rows of the formulation (after the dynamics)."""
+        if formulation == 'face':
+            return int(sum(self.face_rows))
+        if formulation == 'span':
+            return 6 * (num_steps + 1)
+        return 6 * (num_steps + 1) + SURFACE_ROWS * len(_active_slots(self.slot_counts, slots))
 
     @property
     def warm_solver(self):
@@ -474,7 +482,7 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
     lbx[3 * n:3 * n + 3] = ubx[3 * n:3 * n + 3] = sequence.goal
     lbx[num_state:num_state + 3] = ubx[num_state:num_state + 3] = start_velocity
     lbx[2 * num_state - 3:2 * num_state] = ubx[2 * num_state - 3:2 * num_state] = 0.0
-    lbg, ubg = [np.zeros(6 * n + 3 * (n + 1))], [np.zeros(6 * n + 3 * (n + 1))]
+    lbg, ubg = [np.zeros(6 * n)], [np.zeros(6 * n)]
     unit_faces, local_spans = [], []
     if structure.formulation == 'face':
         for k in range(n + 1):
@@ -507,7 +515,7 @@ def _compute_initial_guess(structure: OcpStructure, schedule: StanceSchedule,
 
     The accelerations of the minimum-jerk profile from start to goal are integrated with
     the same explicit Euler scheme as the problem, so the guess satisfies the dynamics
-    rows exactly (and the wrench rows through ``tau = p x f``); heights are then clipped
+    rows exactly; heights are then clipped
     into the band. Also returns ``f = (g - u) / |g|`` per step, shape (N + 1, 3).
     """
     n = schedule.num_steps
@@ -532,13 +540,12 @@ def _compute_initial_guess(structure: OcpStructure, schedule: StanceSchedule,
     x0[:num_state] = positions.ravel()
     x0[num_state:2 * num_state] = velocities.ravel()
     x0[2 * num_state:2 * num_state + 3 * n] = accelerations.ravel()
-    x0[2 * num_state + 3 * n:3 * num_state + 3 * n] = np.cross(positions, forces).ravel()
     return x0, forces
 
 
 def _first_contact_index(num_steps: int) -> int:
     """Return the index of the first contact variable in the decision vector."""
-    return 9 * (num_steps + 1) + 3 * num_steps
+    return 6 * (num_steps + 1) + 3 * num_steps
 
 
 def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
@@ -602,7 +609,7 @@ def _fill_contact_guess(x0: np.ndarray, structure: OcpStructure, schedule: Stanc
     Parameters
     ----------
     x0 : np.ndarray
-        Initial guess, states and torques filled; contact variables are written in place.
+        Initial guess, states filled; contact variables are written in place.
     structure, schedule
         The problem and its stances.
     blocks : np.ndarray
@@ -616,7 +623,7 @@ def _fill_contact_guess(x0: np.ndarray, structure: OcpStructure, schedule: Stanc
     per_slot = CONTACT_VARIABLES[structure.formulation]
     first_contact = _first_contact_index(n)
     num_state = 3 * (n + 1)
-    torques = x0[2 * num_state + 3 * n:3 * num_state + 3 * n].reshape(n + 1, 3)
+    torques = np.cross(x0[:num_state].reshape(n + 1, 3), forces)
     for k in range(n + 1):
         count = min(len(schedule.stances[schedule.stance_of_step[k]]), slots)
         if count == 0:

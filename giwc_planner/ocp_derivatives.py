@@ -13,18 +13,21 @@
 # limitations under the License.
 
 """
-Constant parts of the CoM problem's constraint Jacobian, written out instead of derived.
+The CoM problem's constraint Jacobian and Lagrangian Hessian, written out.
 
-Every constraint row of :class:`giwc_planner.ocp.OcpStructure` is linear in the decision
-vector except the three torque rows per step (``tau = p x f``), so its Jacobian is mostly
-known in closed form: the Euler rows are +-1 and ``-dt``, and the wrench of step ``k``,
-``w_k = (g_hat - u_k / |g|, tau_k)``, has a constant derivative. Building these blocks
-from index patterns costs far less than CasADi's algorithmic differentiation of the
-sparse MX graph (about 10 ms of a 20 ms problem build), and
-``test/test_ocp_derivatives.py`` checks them against CasADi's own Jacobian.
+The constraints of :class:`giwc_planner.ocp.OcpStructure` are linear in the decision
+vector except through the gravito-inertial wrench of each step,
+``w_k = (f_k, p_k x f_k)`` with ``f_k = g_hat - u_k / |g|`` (body weights), and every
+constraint depends on ``w_k`` linearly: ``U w_k`` (face), ``w_k + V lambda_k`` (span),
+``w_k + A c_k`` (contact wrench). So the Jacobian is a few index patterns (Euler rows
++-1 and ``-dt``) and one product with ``dw/dx``, and the Hessian of the Lagrangian is the
+cost's diagonal plus one 3x3 cross-product block per step, weighted by the multipliers
+seen by the torque part of ``w_k``. Building them from index patterns costs far less
+than CasADi's algorithmic differentiation of the sparse MX graph (about 10 ms of a
+20 ms problem build); ``test/test_ocp_derivatives.py`` checks them against CasADi's own.
 
 Decision vector layout (see :class:`DecisionLayout`): ``p`` (3, N+1), ``v`` (3, N+1),
-``u`` (3, N), ``tau`` (3, N+1), then the contact variables; each block step by step.
+``u`` (3, N), then the contact variables; each block step by step.
 """
 
 from dataclasses import dataclass
@@ -52,14 +55,14 @@ class DecisionLayout:
     num_contact: int
 
     @property
-    def sizes(self) -> Tuple[int, int, int, int, int]:
-        """Return the sizes of the p, v, u, tau and contact blocks."""
+    def sizes(self) -> Tuple[int, int, int, int]:
+        """Return the sizes of the p, v, u and contact blocks."""
         n = self.num_steps
-        return (3 * (n + 1), 3 * (n + 1), 3 * n, 3 * (n + 1), self.num_contact)
+        return (3 * (n + 1), 3 * (n + 1), 3 * n, self.num_contact)
 
     @property
-    def offsets(self) -> Tuple[int, int, int, int, int]:
-        """Return the first index of the p, v, u, tau and contact blocks."""
+    def offsets(self) -> Tuple[int, int, int, int]:
+        """Return the first index of the p, v, u and contact blocks."""
         return tuple(int(o) for o in np.cumsum((0,) + self.sizes[:-1]))
 
     @property
@@ -88,7 +91,7 @@ def compute_dynamics_jacobian(layout: DecisionLayout) -> Tuple[ca.DM, ca.DM]:
 
     """
     n = layout.num_steps
-    p0, v0, u0, _, _ = layout.offsets
+    p0, v0, u0, _ = layout.offsets
     index = np.arange(3 * n)  # 3 k + i
     rows = np.concatenate([index, index, index + 3 * n, index + 3 * n])
     cols = np.concatenate([p0 + index + 3, p0 + index, v0 + index + 3, v0 + index])
@@ -99,32 +102,6 @@ def compute_dynamics_jacobian(layout: DecisionLayout) -> Tuple[ca.DM, ca.DM]:
     slope = _sparse(np.concatenate([index, index + 3 * n]),
                     np.concatenate([v0 + index, u0 + index]), -np.ones(6 * n), shape)
     return constant, slope
-
-
-def compute_wrench_jacobian(layout: DecisionLayout) -> Tuple[ca.DM, ca.DM]:
-    """
-    Return the Jacobian of the stacked wrenches as ``per_inverse_gravity / |g| + constant``.
-
-    Wrench ``6 k + j`` is ``f_{k,j} = g_hat_j - u_{k,j} / |g|`` for ``j < 3`` (``u_N = 0``)
-    and ``tau_{k,j-3}`` otherwise.
-
-    Returns
-    -------
-    tuple of ca.DM
-        Both of shape (6 (N + 1), size): the ``u`` part (to multiply by ``1 / |g|``) and
-        the ``tau`` part.
-
-    """
-    n = layout.num_steps
-    _, _, u0, t0, _ = layout.offsets
-    shape = (6 * (n + 1), layout.size)
-    steps, axes = np.divmod(np.arange(3 * n), 3)
-    per_inverse_gravity = _sparse(6 * steps + axes, u0 + 3 * steps + axes, -np.ones(3 * n),
-                                  shape)
-    steps, axes = np.divmod(np.arange(3 * (n + 1)), 3)
-    constant = _sparse(6 * steps + 3 + axes, t0 + 3 * steps + axes, np.ones(3 * (n + 1)),
-                       shape)
-    return per_inverse_gravity, constant
 
 
 def pad_columns(block: ca.MX, first_column: int, total_columns: int) -> ca.MX:
@@ -168,13 +145,13 @@ def _assemble(rows: list, cols: list, values: ca.MX, shape: Tuple[int, int]) -> 
     return ca.MX(sparsity, values[order.tolist()])
 
 
-def compute_torque_jacobian(layout: DecisionLayout, positions: ca.MX, forces: ca.MX,
+def compute_wrench_jacobian(layout: DecisionLayout, positions: ca.MX, forces: ca.MX,
                             inverse_gravity: ca.MX) -> ca.MX:
     """
-    Return the Jacobian of the torque rows ``c_k = tau_k - p_k x f_k``.
+    Return the Jacobian of the stacked wrenches ``w_k = (f_k, p_k x f_k)``.
 
-    ``dc/dtau = I``, ``dc/dp = [f]x`` and ``dc/du = [p]x / |g|`` (from ``f = g_hat -
-    u / |g|``; ``u_N = 0``).
+    ``df/du = -I / |g|``, ``d(p x f)/dp = -[f]x`` and ``d(p x f)/du = -[p]x / |g|`` (from
+    ``f = g_hat - u / |g|``; ``u_N = 0``).
 
     Parameters
     ----------
@@ -188,47 +165,49 @@ def compute_torque_jacobian(layout: DecisionLayout, positions: ca.MX, forces: ca
     Returns
     -------
     ca.MX
-        Shape (3 (N + 1), size).
+        Shape (6 (N + 1), size); row ``6 k + j`` is component ``j`` of ``w_k``.
 
     """
     n = layout.num_steps
-    p0, _, u0, t0, _ = layout.offsets
+    p0, _, u0, _ = layout.offsets
     all_steps, some_steps = np.arange(n + 1), np.arange(n)
-    rows = [np.arange(3 * (n + 1))]
-    cols = [t0 + np.arange(3 * (n + 1))]
+    force_rows = (6 * some_steps[:, None] + np.arange(3)).ravel()
+    rows = [force_rows]
+    cols = [u0 + np.arange(3 * n)]
     force_entries, position_entries = [], []
     for i, j, index, sign in _SKEW_ENTRIES:
-        rows.append(3 * all_steps + i)
+        rows.append(6 * all_steps + 3 + i)
         cols.append(p0 + 3 * all_steps + j)
-        force_entries.append((3 * all_steps + index, sign))
+        force_entries.append((3 * all_steps + index, -sign))
     for i, j, index, sign in _SKEW_ENTRIES:
-        rows.append(3 * some_steps + i)
+        rows.append(6 * some_steps + 3 + i)
         cols.append(u0 + 3 * some_steps + j)
-        position_entries.append((3 * some_steps + index, sign))
+        position_entries.append((3 * some_steps + index, -sign))
     values = ca.vertcat(
-        ca.MX.ones(3 * (n + 1), 1),
+        ca.repmat(-inverse_gravity, 3 * n, 1),
         ca.mtimes(ca.MX(_signed_selection(force_entries, 3 * (n + 1))), ca.vec(forces)),
         inverse_gravity * ca.mtimes(ca.MX(_signed_selection(position_entries, 3 * (n + 1))),
                                     ca.vec(positions)))
-    return _assemble(rows, cols, values, (3 * (n + 1), layout.size))
+    return _assemble(rows, cols, values, (6 * (n + 1), layout.size))
 
 
-def compute_lagrangian_hessian(layout: DecisionLayout, torque_multipliers: ca.MX,
+def compute_lagrangian_hessian(layout: DecisionLayout, torque_weights: ca.MX,
                                objective_weight: ca.MX, dt: ca.MX,
                                inverse_gravity: ca.MX) -> ca.MX:
     """
     Return the upper triangle of the Hessian of the Lagrangian.
 
-    The cost ``dt |u|^2`` gives ``2 dt lam_f`` on the ``u`` diagonal; a torque row's
-    multiplier ``mu_k`` gives ``d2/dp_k du_k (-mu_k . (p_k x f_k)) = -[mu_k]x / |g|``;
-    every other row is linear.
+    The cost ``dt |u|^2`` gives ``2 dt lam_f`` on the ``u`` diagonal. The constraints
+    enter through ``sum_k omega_k . (p_k x f_k)``, with ``omega_k`` the multipliers seen
+    by the torque part of ``w_k``, and ``d2/dp_k du_k (omega_k . (p_k x f_k)) =
+    [omega_k]x / |g|``; everything else is linear.
 
     Parameters
     ----------
     layout : DecisionLayout
         The decision vector.
-    torque_multipliers : ca.MX
-        Shape (3 (N + 1),), the multipliers of the torque rows, step by step.
+    torque_weights : ca.MX
+        Shape (3 (N + 1),), ``omega_k`` step by step.
     objective_weight, dt, inverse_gravity : ca.MX
         ``lam_f``, the step [s] and ``1 / |g|`` [s^2/m].
 
@@ -239,7 +218,7 @@ def compute_lagrangian_hessian(layout: DecisionLayout, torque_multipliers: ca.MX
 
     """
     n = layout.num_steps
-    p0, _, u0, _, _ = layout.offsets
+    p0, _, u0, _ = layout.offsets
     steps = np.arange(n)
     rows = [u0 + np.arange(3 * n)]
     cols = [u0 + np.arange(3 * n)]
@@ -247,9 +226,9 @@ def compute_lagrangian_hessian(layout: DecisionLayout, torque_multipliers: ca.MX
     for i, j, index, sign in _SKEW_ENTRIES:
         rows.append(p0 + 3 * steps + i)
         cols.append(u0 + 3 * steps + j)
-        entries.append((3 * steps + index, -sign))
+        entries.append((3 * steps + index, sign))
     values = ca.vertcat(
         ca.repmat(2.0 * dt * objective_weight, 3 * n, 1),
         inverse_gravity * ca.mtimes(ca.MX(_signed_selection(entries, 3 * (n + 1))),
-                                    torque_multipliers))
+                                    torque_weights))
     return _assemble(rows, cols, values, (layout.size, layout.size))
