@@ -269,43 +269,52 @@ class OcpStructure:
         n = num_steps
         slots = 0 if formulation == 'face' else width
         per_slot = CONTACT_VARIABLES[formulation]
-        # Decision vector: p (3, N+1), v (3, N+1), u (3, N), then the contact variables
-        # (generator weights or per-contact wrenches). Every cone row is linear in the
-        # gravito-inertial wrench w_k = (f_k, p_k x f_k), whose coefficients sit in one
-        # sparse parameter matrix.
-        layout = DecisionLayout(n, per_slot * slots * (n + 1))
+        # Decision vector: p (3, N+1), v (3, N+1), u (3, N) for 'face' only, then the
+        # contact variables (generator weights or per-contact wrenches). Elsewhere the
+        # acceleration u_k = (v_{k+1} - v_k) / dt is substituted (see ocp_derivatives).
+        # Every cone row is linear in the gravito-inertial wrench w_k = (f_k, p_k x f_k),
+        # with its coefficients in one sparse parameter matrix.
+        layout = DecisionLayout(n, per_slot * slots * (n + 1), formulation == 'face')
+        self.layout = layout
         x = ca.MX.sym('x', layout.size)
         parts = ca.vertsplit(x, list(layout.offsets) + [layout.size])
         contact_start = layout.offsets[3]
         positions = ca.reshape(parts[0], 3, n + 1)  # [m]
         velocities = ca.reshape(parts[1], 3, n + 1)  # [m/s]
-        accelerations = ca.reshape(parts[2], 3, n)  # [m/s^2]
         gravity_unit = ca.MX.sym('g_hat', 3)  # g / |g| [-]
         axis = ca.MX.sym('axis', 3)
         dt = ca.MX.sym('dt', 1)  # [s]
         inverse_gravity = ca.MX.sym('inv_g', 1)  # 1 / |g| [s^2/m]
         parameters = [gravity_unit, axis, dt, inverse_gravity]
-        # Gravito-inertial wrench in body weights: f = (g - u) / |g|, tau = p x f; u_N = 0.
-        inputs = ca.horzcat(accelerations, ca.MX.zeros(3, 1))
-        forces = ca.repmat(gravity_unit, 1, n + 1) - inputs * inverse_gravity
-        wrenches = ca.vec(ca.vertcat(forces, ca.cross(positions, forces)))  # (6 (N + 1),)
         constraints = [
             ca.vec(positions[:, 1:] - positions[:, :-1] - dt * velocities[:, :-1]),
-            ca.vec(velocities[:, 1:] - velocities[:, :-1] - dt * accelerations),
         ]
+        if layout.explicit_acceleration:
+            accelerations = ca.reshape(parts[2], 3, n)  # [m/s^2]
+            constraints.append(
+                ca.vec(velocities[:, 1:] - velocities[:, :-1] - dt * accelerations))
+        else:
+            accelerations = (velocities[:, 1:] - velocities[:, :-1]) / dt
+        # Gravito-inertial wrench in body weights: f = (g - u) / |g|, tau = p x f; u_N = 0.
+        forces = ca.repmat(gravity_unit, 1, n + 1) - ca.horzcat(
+            accelerations * inverse_gravity, ca.MX.zeros(3, 1))
+        wrenches = ca.vec(ca.vertcat(forces, ca.cross(positions, forces)))  # (6 (N + 1),)
         # The Jacobian, block by block in the same order, written out (ocp_derivatives):
         # building it is much cheaper than differentiating the graph.
         dynamics_constant, dynamics_slope = compute_dynamics_jacobian(layout)
-        wrench_jacobian = compute_wrench_jacobian(layout, positions, forces, inverse_gravity)
+        wrench_jacobian = compute_wrench_jacobian(layout, positions, forces, inverse_gravity,
+                                                  dt)
         jacobian = [ca.MX(dynamics_constant) + dt * ca.MX(dynamics_slope)]
         steps = np.arange(n + 1)
         # Constraint families with the step of each of their rows.
-        self.families = [('dynamics', np.tile(np.repeat(steps[:-1], 3), 2))]
-        multipliers = ca.MX.sym('lam_g', 6 * n + self._count_rows(n, formulation, slots)
+        self.families = [('dynamics', np.tile(np.repeat(steps[:-1], 3),
+                                              layout.num_dynamics_rows // (3 * n)))]
+        multipliers = ca.MX.sym('lam_g', layout.num_dynamics_rows
+                                + self._count_rows(n, formulation, slots)
                                 + (n + 1 if velocity_axis else 0))
         # Multipliers of the rows after the dynamics, and the wrench-space multipliers
         # (d rows / d w)^T lambda whose torque part weights the Hessian.
-        first = multipliers[6 * n:]
+        first = multipliers[layout.num_dynamics_rows:]
         if formulation == 'face':
             faces, values = _block_diagonal_parameter('U', n + 1, np.array(self.face_rows), 6)
             parameters.append(values)
@@ -482,7 +491,8 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
     lbx[3 * n:3 * n + 3] = ubx[3 * n:3 * n + 3] = sequence.goal
     lbx[num_state:num_state + 3] = ubx[num_state:num_state + 3] = start_velocity
     lbx[2 * num_state - 3:2 * num_state] = ubx[2 * num_state - 3:2 * num_state] = 0.0
-    lbg, ubg = [np.zeros(6 * n)], [np.zeros(6 * n)]
+    dynamics_rows = structure.layout.num_dynamics_rows
+    lbg, ubg = [np.zeros(dynamics_rows)], [np.zeros(dynamics_rows)]
     unit_faces, local_spans = [], []
     if structure.formulation == 'face':
         for k in range(n + 1):
@@ -539,13 +549,9 @@ def _compute_initial_guess(structure: OcpStructure, schedule: StanceSchedule,
     num_state = 3 * (n + 1)
     x0[:num_state] = positions.ravel()
     x0[num_state:2 * num_state] = velocities.ravel()
-    x0[2 * num_state:2 * num_state + 3 * n] = accelerations.ravel()
+    if structure.layout.explicit_acceleration:
+        x0[2 * num_state:2 * num_state + 3 * n] = accelerations.ravel()
     return x0, forces
-
-
-def _first_contact_index(num_steps: int) -> int:
-    """Return the index of the first contact variable in the decision vector."""
-    return 6 * (num_steps + 1) + 3 * num_steps
 
 
 def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
@@ -558,7 +564,7 @@ def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
     per_slot = CONTACT_VARIABLES[structure.formulation]
     blocks = np.zeros((6, per_slot * slots * (n + 1)))
     faces = np.zeros((SURFACE_ROWS, 6 * slots * (n + 1)))
-    first_contact = _first_contact_index(n)
+    first_contact = structure.layout.offsets[3]
     per_phase = {}  # phase index -> (unit faces, local span, variables-to-world map)
     for k in range(n + 1):
         stance = schedule.stances[schedule.stance_of_step[k]]
@@ -621,7 +627,7 @@ def _fill_contact_guess(x0: np.ndarray, structure: OcpStructure, schedule: Stanc
     n = schedule.num_steps
     slots = structure.width
     per_slot = CONTACT_VARIABLES[structure.formulation]
-    first_contact = _first_contact_index(n)
+    first_contact = structure.layout.offsets[3]
     num_state = 3 * (n + 1)
     torques = np.cross(x0[:num_state].reshape(n + 1, 3), forces)
     for k in range(n + 1):
@@ -749,7 +755,7 @@ def compute_margins(structure: OcpStructure, data: OcpData, solution: Dict[str, 
     """
     n = schedule.num_steps
     x = solution['x']
-    positions, _, accelerations = extract_trajectory(solution, n)
+    positions, _, accelerations = extract_trajectory(solution, structure.layout, settings.dt)
     gravity = np.array(settings.gravity)
     forces = (gravity - accelerations) / settings.gravity_norm
     wrenches = np.hstack([forces, np.cross(positions, forces)])
@@ -761,7 +767,7 @@ def compute_margins(structure: OcpStructure, data: OcpData, solution: Dict[str, 
         return margins
     slots = structure.width
     per_slot = CONTACT_VARIABLES[structure.formulation]
-    first_contact = _first_contact_index(n)
+    first_contact = structure.layout.offsets[3]
     for k in range(n + 1):
         for j, span in enumerate(data.local_spans[k]):
             index = first_contact + per_slot * (slots * k + j)
@@ -771,10 +777,20 @@ def compute_margins(structure: OcpStructure, data: OcpData, solution: Dict[str, 
     return margins
 
 
-def extract_trajectory(solution: Dict[str, np.ndarray], num_steps: int
+def extract_trajectory(solution: Dict[str, np.ndarray], layout: DecisionLayout, dt: float
                        ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     Split a solution vector into positions, velocities and accelerations.
+
+    Parameters
+    ----------
+    solution : dict
+        ``x`` of the solve.
+    layout : DecisionLayout
+        The structure's decision vector.
+    dt : float
+        Time step [s]: with ``u`` substituted, the accelerations are
+        ``(v_{k+1} - v_k) / dt``.
 
     Returns
     -------
@@ -782,11 +798,12 @@ def extract_trajectory(solution: Dict[str, np.ndarray], num_steps: int
         Each shape (N + 1, 3); the last acceleration is 0.
 
     """
-    n = num_steps
+    n = layout.num_steps
     x = solution['x']
-    num_state = 3 * (n + 1)
-    positions = x[:num_state].reshape(n + 1, 3)
-    velocities = x[num_state:2 * num_state].reshape(n + 1, 3)
-    accelerations = np.vstack([x[2 * num_state:2 * num_state + 3 * n].reshape(n, 3),
-                               np.zeros((1, 3))])
+    p0, v0, u0, _ = layout.offsets
+    positions = x[p0:v0].reshape(n + 1, 3)
+    velocities = x[v0:v0 + 3 * (n + 1)].reshape(n + 1, 3)
+    accelerations = x[u0:u0 + 3 * n].reshape(n, 3) if layout.explicit_acceleration \
+        else np.diff(velocities, axis=0) / dt
+    accelerations = np.vstack([accelerations, np.zeros((1, 3))])
     return positions, velocities, accelerations

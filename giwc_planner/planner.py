@@ -262,7 +262,8 @@ class Planner:
             raise
         solve_time = time.perf_counter() - solve_start
         self._warm[structure.key()] = solution
-        positions, velocities, accelerations = extract_trajectory(solution, schedule.num_steps)
+        positions, velocities, accelerations = extract_trajectory(
+            solution, structure.layout, settings.dt)
         margins = compute_margins(structure, data, solution, schedule, settings)
         return Plan(times=schedule.times, positions=positions, velocities=velocities,
                     accelerations=accelerations, stance_of_step=schedule.stance_of_step,
