@@ -148,8 +148,6 @@ def _group_ridges(faces: np.ndarray, members: np.ndarray,
     n = faces.shape[1]
     local = np.einsum('gij,gjt->git', _hyperplane_bases(faces),
                       np.transpose(generators[:, members], (1, 0, 2)))  # (g, n-1, t)
-    if np.any(np.linalg.svd(local, compute_uv=False)[:, -1] <= 1e-9):
-        return None
     subsets = np.array(list(combinations(range(t), n - 2)))  # (c, n-2)
     spans = local[:, :, subsets]  # (g, n-1, c, n-2)
     spans = np.transpose(spans, (0, 2, 1, 3))  # (g, c, n-1, n-2)
@@ -164,10 +162,14 @@ def _group_ridges(faces: np.ndarray, members: np.ndarray,
     dots = np.einsum('gcd,gdt->gct', normals, local)  # (g, c, t)
     one_side = (np.all(dots >= -RIDGE_TOLERANCE, axis=-1)
                 | np.all(dots <= RIDGE_TOLERANCE, axis=-1))
+    on_ridge = np.abs(dots) <= RIDGE_TOLERANCE  # (g, c, t)
+    # The members span the facet's hyperplane (rank n - 1) iff some independent subset
+    # leaves a member off its (n-2)-plane.
+    if not np.all(np.any(independent & ~np.all(on_ridge, axis=-1), axis=1)):
+        return None
     keep = independent & one_side  # (g, c)
     if not np.all(keep.any(axis=1)):
         return None
-    on_ridge = np.abs(dots) <= RIDGE_TOLERANCE  # (g, c, t)
     facet_index, subset_index = np.nonzero(keep)
     ridges = np.zeros((len(facet_index), generators.shape[1]), dtype=bool)
     rows = np.repeat(np.arange(len(facet_index)), t)
@@ -257,9 +259,12 @@ def compute_ridge_residual(faces: np.ndarray, generators: np.ndarray) -> float:
     simplicial = np.nonzero(counts == n - 1)[0]
     if len(simplicial):
         members = np.nonzero(incidence[simplicial])[1].reshape(len(simplicial), n - 1)
-        spans = np.transpose(generators[:, members], (1, 0, 2))  # (s, n, n - 1)
-        if np.any(np.linalg.svd(spans, compute_uv=False)[:, -1] <= 1e-9):
-            return float('inf')  # n - 1 tight generators that do not span a hyperplane
+        # n - 1 tight generators span the hyperplane iff, with the unit normal, they make
+        # a nonsingular matrix (|det| is their (n-1)-volume).
+        frames = np.concatenate([faces[simplicial][:, :, None],
+                                 generators[:, members].transpose(1, 0, 2)], axis=2)
+        if np.any(np.abs(np.linalg.det(frames)) <= 1e-9):
+            return float('inf')
         # Drop one member at a time: the n - 1 ridges of each simplicial facet.
         ridges = np.repeat(incidence[simplicial], n - 1, axis=0)
         ridges[np.arange(len(ridges)), members.ravel()] = False
