@@ -47,15 +47,21 @@ def _rows_to_vectors(matrix, rays_only: bool = False) -> np.ndarray:
     Rows of ``lin_set`` (equalities or lines) come out as two opposite rows. With
     ``rays_only``, rows whose leading entry is not zero (points) are skipped.
     """
-    vectors = []
-    for index, row in enumerate(matrix.array):
-        if rays_only and float(row[0]) != 0.0:
-            continue
-        vector = [float(value) for value in row[1:]]
-        vectors.append(vector)
-        if index in matrix.lin_set:
-            vectors.append([-value for value in vector])
-    return np.array(vectors, dtype=float)
+    if not len(matrix.array):
+        return np.zeros((0, 0))
+    rows = np.array(matrix.array, dtype=float).reshape(len(matrix.array), -1)
+    if rays_only:
+        keep = rows[:, 0] == 0.0
+    else:
+        keep = np.ones(len(rows), dtype=bool)
+    lines = np.zeros(len(rows), dtype=bool)
+    lines[list(matrix.lin_set)] = True
+    vectors = rows[:, 1:]
+    # Each line (or equality) is also listed with the opposite sign, right after it.
+    order = np.repeat(np.arange(len(rows)), np.where(lines, 2, 1))
+    signs = np.where(np.diff(np.concatenate([[-1], order])) == 0, -1.0, 1.0)
+    chosen = keep[order]
+    return (vectors[order] * signs[:, None])[chosen]
 
 
 def _convert(rows, rep_type, arithmetic: str, what: str,
