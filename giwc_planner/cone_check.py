@@ -63,34 +63,60 @@ def _pack_masks(incidence: np.ndarray) -> np.ndarray:
     return np.sum(bits << np.arange(64, dtype=np.uint64), axis=2, dtype=np.uint64)
 
 
-def _det4(matrices: np.ndarray) -> np.ndarray:
-    """
-    Return the determinants of 4x4 matrices by Laplace expansion on rows (0, 1).
+#: For each row j of a 5 x 4 matrix, the 4x4 minor without it as a sum over the splits of
+#: the remaining rows into pairs: (sign, pair of the first two columns, pair of the last).
+_ROW_PAIRS = list(combinations(range(5), 2))
+_MINOR_TERMS = []
+for _removed in range(5):
+    _r = [row for row in range(5) if row != _removed]
+    _MINOR_TERMS.append([
+        (sign, _ROW_PAIRS.index((_r[a], _r[b])), _ROW_PAIRS.index((_r[c], _r[d])))
+        for sign, (a, b), (c, d) in ((1.0, (0, 1), (2, 3)), (-1.0, (0, 2), (1, 3)),
+                                     (1.0, (0, 3), (1, 2)), (1.0, (1, 2), (0, 3)),
+                                     (-1.0, (1, 3), (0, 2)), (1.0, (2, 3), (0, 1)))])
 
-    Elementwise over the batch, so much faster than ``np.linalg.det`` on many tiny
-    matrices (no per-matrix LAPACK call).
+
+def _subset_cross_products(local: np.ndarray, subsets: np.ndarray) -> np.ndarray:
+    """
+    Return the generalized cross products of 4-column subsets of 5-vectors.
+
+    Component ``j`` of the normal of columns ``(a, b, c, d)`` is ``(-1)^j`` times the 4x4
+    minor without row ``j``; each minor is a sum of products of 2x2 minors of ``(a, b)``
+    and of ``(c, d)`` (Laplace expansion on column pairs), and the 2x2 minors of every pair
+    of columns are computed once for all subsets.
 
     Parameters
     ----------
-    matrices : np.ndarray
-        Shape (..., 4, 4).
+    local : np.ndarray
+        Shape (g, 5, t), columns per facet.
+    subsets : np.ndarray
+        Shape (c, 4), int, increasing column indices.
 
     Returns
     -------
     np.ndarray
-        Shape (...,).
+        Shape (g, c, 5).
 
     """
-    top, bottom = matrices[..., 0:2, :], matrices[..., 2:4, :]
-    total = np.zeros(matrices.shape[:-2])
-    # Complementary column pairs of a 4x4 Laplace expansion and their signs.
-    for (a, b), (c, d), sign in (((0, 1), (2, 3), 1.0), ((0, 2), (1, 3), -1.0),
-                                 ((0, 3), (1, 2), 1.0), ((1, 2), (0, 3), 1.0),
-                                 ((1, 3), (0, 2), -1.0), ((2, 3), (0, 1), 1.0)):
-        upper = top[..., 0, a] * top[..., 1, b] - top[..., 0, b] * top[..., 1, a]
-        lower = bottom[..., 0, c] * bottom[..., 1, d] - bottom[..., 0, d] * bottom[..., 1, c]
-        total += sign * upper * lower
-    return total
+    t = local.shape[2]
+    first, second = np.triu_indices(t, 1)
+    pair_of = np.zeros((t, t), dtype=int)
+    pair_of[first, second] = np.arange(len(first))
+    rows_a = np.array([a for a, _ in _ROW_PAIRS])
+    rows_b = np.array([b for _, b in _ROW_PAIRS])
+    # (g, pairs, 10): 2x2 minors of every column pair on every row pair.
+    minors2 = (local[:, rows_a][:, :, first] * local[:, rows_b][:, :, second]
+               - local[:, rows_b][:, :, first] * local[:, rows_a][:, :, second])
+    minors2 = np.transpose(minors2, (0, 2, 1))
+    upper = minors2[:, pair_of[subsets[:, 0], subsets[:, 1]]]  # (g, c, 10)
+    lower = minors2[:, pair_of[subsets[:, 2], subsets[:, 3]]]
+    normals = np.zeros(upper.shape[:2] + (5,))
+    for row, terms in enumerate(_MINOR_TERMS):
+        for sign, top, bottom in terms:
+            normals[..., row] += sign * upper[..., top] * lower[..., bottom]
+        if row % 2:
+            normals[..., row] = -normals[..., row]
+    return normals
 
 
 def _hyperplane_bases(faces: np.ndarray) -> np.ndarray:
@@ -149,13 +175,14 @@ def _group_ridges(faces: np.ndarray, members: np.ndarray,
     local = np.einsum('gij,gjt->git', _hyperplane_bases(faces),
                       np.transpose(generators[:, members], (1, 0, 2)))  # (g, n-1, t)
     subsets = np.array(list(combinations(range(t), n - 2)))  # (c, n-2)
-    spans = local[:, :, subsets]  # (g, n-1, c, n-2)
-    spans = np.transpose(spans, (0, 2, 1, 3))  # (g, c, n-1, n-2)
-    # Generalized cross product: component j is (-1)^j times the minor without row j.
-    keep_rows = np.array([[r for r in range(n - 1) if r != row] for row in range(n - 1)])
-    signs = (-1.0) ** np.arange(n - 1)
-    reduced = spans[:, :, keep_rows, :]  # (g, c, n-1, n-2, n-2)
-    minors = (_det4(reduced) if n == 6 else np.linalg.det(reduced)) * signs  # (g, c, n-1)
+    if n == 6:
+        minors = _subset_cross_products(local, subsets)  # (g, c, n-1)
+    else:
+        # Generalized cross product: component j is (-1)^j times the minor without row j.
+        spans = np.transpose(local[:, :, subsets], (0, 2, 1, 3))  # (g, c, n-1, n-2)
+        keep_rows = np.array([[r for r in range(n - 1) if r != row]
+                              for row in range(n - 1)])
+        minors = np.linalg.det(spans[:, :, keep_rows, :]) * (-1.0) ** np.arange(n - 1)
     norms = np.linalg.norm(minors, axis=-1)
     independent = norms > 1e-9
     normals = minors / np.where(independent, norms, 1.0)[..., None]
