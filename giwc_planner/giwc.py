@@ -204,6 +204,31 @@ def _compute_conditioned_span(surfaces: Sequence[ContactSurface]):
     return normalize_rows(conditioned.T).T, centroid, radius
 
 
+def compute_cone_distance(surfaces: Sequence[ContactSurface],
+                          wrench_contact: np.ndarray) -> float:
+    """
+    Return the relative distance of a contact wrench to the stance's contact wrench cone.
+
+    Non-negative least squares on the conditioned unit generators (wrenches about the
+    stance centroid, torques over its radius): 0 inside the cone, at most 1.
+
+    Parameters
+    ----------
+    surfaces : sequence of ContactSurface
+        The stance, at least one surface.
+    wrench_contact : np.ndarray
+        Shape (6,), contact wrench ``(f, tau)`` about the world origin (any unit).
+
+    """
+    generators, centroid, radius = _compute_conditioned_span(surfaces)
+    wrench = np.array(wrench_contact, dtype=float)
+    wrench[3:] = (wrench[3:] - np.cross(centroid, wrench[:3])) / radius
+    norm = float(np.linalg.norm(wrench))
+    if norm == 0.0:
+        return 0.0
+    return float(nnls(generators, wrench / norm)[1])
+
+
 def _compute_face_residual(faces: np.ndarray, generators: np.ndarray) -> float:
     """Return ``max(u @ v)`` over unit rows and unit columns (<= 0 when all hold)."""
     if faces.size == 0:

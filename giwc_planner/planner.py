@@ -27,12 +27,10 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .checks import (compute_contact_wrench, compute_height_band,
-                     compute_realizability_residual, find_static_com,
-                     REALIZABILITY_TOLERANCE)
+from .checks import compute_contact_wrench, compute_height_band, find_static_com
 from .exceptions import ContactError, InfeasibleStanceError, OcpFailed
 from .formulation import choose_formulation
-from .giwc import GiwcCache
+from .giwc import compute_cone_distance, GiwcCache
 from .ocp import (build_ocp_data, compute_default_start, compute_margins,
                   extract_trajectory, OcpStructure, Plan, solve_ocp)
 from .schedule import compute_stance_schedule, ContactSequence, stance_surfaces, StanceSchedule
@@ -40,6 +38,8 @@ from .settings import DEFAULTS, PlannerSettings
 
 #: Problem structures kept (each holds a compiled IPOPT problem).
 STRUCTURE_CAPACITY = 8
+#: Largest relative distance of the goal's static wrench to the final stance's cone.
+GOAL_TOLERANCE = 1e-6
 #: Stances whose static feasibility is remembered.
 STATIC_CAPACITY = 1024
 
@@ -134,13 +134,13 @@ class Planner:
         surfaces = stance_surfaces(sequence, schedule.stances[index])
         wrench = compute_contact_wrench(sequence.goal, np.zeros(3), self.settings.mass,
                                         self.settings.gravity)
-        residual = compute_realizability_residual(surfaces, wrench)
-        if residual > REALIZABILITY_TOLERANCE:
+        residual = compute_cone_distance(surfaces, wrench)
+        if residual > GOAL_TOLERANCE:
             self.check_static(sequence, schedule, [index])  # the more basic reason first
             raise InfeasibleStanceError(
                 f'the goal {np.round(sequence.goal, 3).tolist()} m is not a static balance '
-                f'of the final stance {index} (contact-force residual {residual:.3g}): the '
-                'robot could not stand there', index, 'goal_not_static')
+                f'of the final stance {index} (relative distance to its contact wrench cone '
+                f'{residual:.3g}): the robot could not stand there', index, 'goal_not_static')
 
     def _explain_failure(self, sequence: ContactSequence, schedule: StanceSchedule,
                          failure: OcpFailed):

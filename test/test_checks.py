@@ -22,6 +22,7 @@ from giwc_planner.checks import (check_trajectory, compute_contact_wrench,
                                  compute_vertex_force_generators, find_static_com,
                                  find_static_com_near, REALIZABILITY_TOLERANCE)
 from giwc_planner.contact import make_surface
+from giwc_planner.giwc import compute_cone_distance
 from giwc_planner.schedule import compute_stance_schedule, ContactPhase, ContactSequence
 import numpy as np
 import pytest
@@ -209,3 +210,21 @@ def test_height_band_uses_lowest_center():
     surfaces = [make_surface([0.0, 0.0, 0.3]), make_surface([0.0, 0.3, 0.1])]
     assert compute_height_band(surfaces) == pytest.approx((0.5, 0.8))
     assert compute_height_band(surfaces, (0.6, 0.7)) == pytest.approx((0.7, 0.8))
+
+
+def test_cone_distance_agrees_with_the_lp():
+    """compute_cone_distance (NNLS, used by the planner) classifies wrenches as the LP does."""
+    surfaces = [make_surface([0.0, 0.1, 0.0]), make_surface([0.3, -0.1, 0.1], [0.0, 0.2, 0.3])]
+    rng = np.random.default_rng(11)
+    agree = 0
+    for _ in range(200):
+        position = rng.uniform([-0.4, -0.5, 0.3], [0.7, 0.5, 1.0])
+        acceleration = rng.normal(scale=3.0, size=3)
+        wrench = compute_contact_wrench(position, acceleration, 50.0, (0.0, 0.0, -9.81))
+        distance = compute_cone_distance(surfaces, wrench)
+        residual = compute_realizability_residual(surfaces, wrench)
+        if min(distance, residual) > 1e-4 or max(distance, residual) <= 1e-9:
+            agree += 1
+        else:
+            assert (distance <= 1e-6) == (residual <= 1e-6), (distance, residual)
+    assert agree >= 190
