@@ -19,7 +19,9 @@ For each scenario and formulation: ``--repeats`` **cold** plans (a new
 :class:`~giwc_planner.planner.Planner` each: cones, problem build and solve all included)
 and as many **warm** replans (same planner, same sequence: structure reused, warm start);
 the seed-faithful :func:`~giwc_planner.baseline.solve_baseline` runs ``--baseline-repeats``
-times. Medians are reported with the time split, IPOPT iterations and correctness (IPOPT
+times. Runs are interleaved in rounds (each formulation cold once, the baseline once, per
+round) so that the machine's slow phases weigh on every row alike. Medians are reported
+with the time split, IPOPT iterations and correctness (IPOPT
 succeeded, the independent LP check passed, goal and final-velocity errors < 1e-6).
 ``--latency`` also measures message-in to ``com_path``-out latency through
 ``planner_node``. Usage::
@@ -42,7 +44,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from typing import Dict, List, Optional
+from typing import Dict, List, Optional, Tuple
 
 import casadi as ca
 import numpy as np
@@ -218,49 +220,33 @@ def _run_plan(planner: Planner, sequence, build_s: float = 0.0) -> Dict[str, obj
                  'formulation': plan.formulation, 'correct': checks['verified']}, **checks)
 
 
-def run_ours(sequence, settings, repeats: int) -> Dict[str, List[Dict[str, object]]]:
-    """
-    Run ``repeats`` cold plans, then ``repeats`` warm replans on the last planner.
-
-    Returns
-    -------
-    dict
-        ``cold`` and ``warm``: lists of per-run records (see :func:`_run_plan`).
-
-    """
-    cold, planner = [], None
-    for _ in range(repeats):
-        start = time.perf_counter()
-        planner = Planner(settings)
-        cold.append(_run_plan(planner, sequence, time.perf_counter() - start))
-    warm = [_run_plan(planner, sequence) for _ in range(repeats)]
-    return {'cold': cold, 'warm': warm}
+def run_cold(sequence, settings) -> Tuple[Dict[str, object], Planner]:
+    """Run one cold plan (a new planner); return its record and the planner."""
+    start = time.perf_counter()
+    planner = Planner(settings)
+    return _run_plan(planner, sequence, time.perf_counter() - start), planner
 
 
-def run_baseline(sequence, settings, repeats: int) -> List[Dict[str, object]]:
-    """Run the seed-faithful baseline ``repeats`` times; return per-run records."""
-    runs = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        try:
-            result = solve_baseline(sequence, settings)
-        except GiwcPlannerError as err:
-            runs.append({'total_s': time.perf_counter() - start, 'success': False,
-                         'correct': False, 'status': failure_status(err),
-                         'error': f'{type(err).__name__}: {err}'})
-            continue
-        record = {'total_s': time.perf_counter() - start, 'cone_s': result['cone_time_s'],
-                  'build_s': result['build_time_s'], 'solve_s': result['solve_time_s'],
-                  'iterations': result['iterations'],
-                  'return_status': result['return_status'], 'success': result['success'],
-                  'status': 'ok' if result['success'] else 'solver_failed'}
-        if result['message']:
-            record['error'] = result['message']
-        record.update(verify(sequence, result['schedule'], result['positions'],
-                             result['velocities'], result['accelerations'], settings))
-        record['correct'] = bool(result['success'] and record['verified'])
-        runs.append(record)
-    return runs
+def run_baseline_once(sequence, settings) -> Dict[str, object]:
+    """Run the seed-faithful baseline once; return its record."""
+    start = time.perf_counter()
+    try:
+        result = solve_baseline(sequence, settings)
+    except GiwcPlannerError as err:
+        return {'total_s': time.perf_counter() - start, 'success': False,
+                'correct': False, 'status': failure_status(err),
+                'error': f'{type(err).__name__}: {err}'}
+    record = {'total_s': time.perf_counter() - start, 'cone_s': result['cone_time_s'],
+              'build_s': result['build_time_s'], 'solve_s': result['solve_time_s'],
+              'iterations': result['iterations'],
+              'return_status': result['return_status'], 'success': result['success'],
+              'status': 'ok' if result['success'] else 'solver_failed'}
+    if result['message']:
+        record['error'] = result['message']
+    record.update(verify(sequence, result['schedule'], result['positions'],
+                         result['velocities'], result['accelerations'], settings))
+    record['correct'] = bool(result['success'] and record['verified'])
+    return record
 
 
 def summarize(runs: List[Dict[str, object]]) -> Dict[str, object]:
@@ -356,33 +342,51 @@ def _warm_up():
 
 def run_offline(scenarios: List[str], formulations: List[str], repeats: int,
                 baseline_repeats: int) -> List[Dict[str, object]]:
-    """Benchmark every scenario with every formulation and the baseline; return the rows."""
+    """
+    Benchmark every scenario with every formulation and the baseline; return the rows.
+
+    Runs are interleaved in rounds (per scenario, each round runs every formulation cold
+    once and the baseline once), so that a slow phase of the machine weighs on every row
+    alike and the ratios stay side by side. Warm replans follow, also in rounds.
+    """
     _warm_up()
     rows = []
     for name in scenarios:
         scenario = load_scenario(name)
         base_settings = DEFAULTS.with_overrides(scenario.planner_overrides)
+        settings = {f: base_settings.with_overrides({'formulation': f}) for f in formulations}
+        cold = {f: [] for f in formulations}
+        planners = {}
+        baseline_runs = []
+        for round_index in range(max(repeats, baseline_repeats)):
+            for formulation in formulations if round_index < repeats else ():
+                record, planners[formulation] = run_cold(scenario.sequence,
+                                                         settings[formulation])
+                cold[formulation].append(record)
+            if round_index < baseline_repeats:
+                baseline_runs.append(run_baseline_once(scenario.sequence, base_settings))
+        warm = {f: [] for f in formulations}
+        for _ in range(repeats):
+            for formulation in formulations:
+                warm[formulation].append(_run_plan(planners[formulation], scenario.sequence))
+        steps = Planner(base_settings).compute_schedule(scenario.sequence).num_steps
         scenario_rows = []
         for formulation in formulations:
-            settings = base_settings.with_overrides({'formulation': formulation})
-            runs = run_ours(scenario.sequence, settings, repeats)
-            steps = Planner(settings).compute_schedule(scenario.sequence).num_steps
-            used = sorted({run['formulation'] for run in runs['cold'] if run['success']})
+            used = sorted({run['formulation'] for run in cold[formulation] if run['success']})
             label = f'{formulation}:{",".join(used)}' if formulation == 'auto' and used \
                 else formulation
-            scenario_rows.append({'scenario': name, 'formulation': label,
-                                  'steps': steps, 'cold': summarize(runs['cold']),
+            runs = {'cold': cold[formulation], 'warm': warm[formulation]}
+            scenario_rows.append({'scenario': name, 'formulation': label, 'steps': steps,
+                                  'cold': summarize(runs['cold']),
                                   'warm': summarize(runs['warm']), 'runs': runs})
             print(f'  {name} {formulation}: cold {_ms(scenario_rows[-1]["cold"]["median_s"])}'
                   f' ms', file=sys.stderr, flush=True)
         baseline_median = None
         if baseline_repeats > 0:
-            runs = run_baseline(scenario.sequence, base_settings, baseline_repeats)
-            summary = summarize(runs)
+            summary = summarize(baseline_runs)
             baseline_median = summary['median_s'] if summary['correct'] else None
-            baseline_row = {'scenario': name, 'formulation': BASELINE,
-                            'steps': scenario_rows[0]['steps'] if scenario_rows else None,
-                            'cold': summary, 'warm': None, 'runs': {'cold': runs}}
+            baseline_row = {'scenario': name, 'formulation': BASELINE, 'steps': steps,
+                            'cold': summary, 'warm': None, 'runs': {'cold': baseline_runs}}
             print(f'  {name} baseline: {_ms(summary["median_s"])} ms', file=sys.stderr,
                   flush=True)
         for row in scenario_rows:
