@@ -16,7 +16,8 @@
 Time compute_giwc on 1- to 4-contact stances and compare with the planner's targets.
 
 Each row is one stance geometry; every repeat is a fresh :func:`compute_giwc` call (no
-cache). Targets: double support < 5 ms median, 4-contact < 50 ms median. Usage::
+cache), interleaved in rounds over all stances. Targets: double support < 5 ms median,
+4-contact < 50 ms median. Usage::
 
     python benchmarks/bench_cones.py [--repeats N] [--out PATH]
 """
@@ -36,7 +37,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from giwc_planner.benchmark import build_machine_header  # noqa: E402, I100
 from giwc_planner.contact import make_surface  # noqa: E402
 from giwc_planner.exceptions import ConeError  # noqa: E402
-from giwc_planner.giwc import compute_giwc  # noqa: E402
+from giwc_planner.giwc import compute_giwc, Giwc  # noqa: E402
 
 DEG = math.pi / 180.0
 #: Median time targets [s] by number of contacts.
@@ -101,9 +102,19 @@ def build_stances():
     return stances
 
 
-def time_stance(surfaces, repeats):
+def time_once(surfaces):
+    """Time one fresh compute_giwc call; return (seconds, cone) or (None, error text)."""
+    start = time.perf_counter()
+    try:
+        cone = compute_giwc(surfaces)
+    except ConeError as err:
+        return None, str(err)
+    return time.perf_counter() - start, cone
+
+
+def summarize(surfaces, times, cone):
     """
-    Time ``repeats`` fresh compute_giwc calls on one stance.
+    Return the result row of one stance.
 
     Returns
     -------
@@ -112,15 +123,8 @@ def time_stance(surfaces, repeats):
         residuals, notes of the last call; or the error if the call raised.
 
     """
-    times = []
-    cone = None
-    for _ in range(repeats):
-        start = time.perf_counter()
-        try:
-            cone = compute_giwc(surfaces)
-        except ConeError as err:
-            return {'contacts': len(surfaces), 'error': str(err)}
-        times.append(time.perf_counter() - start)
+    if not isinstance(cone, Giwc):
+        return {'contacts': len(surfaces), 'error': str(cone)}
     return {
         'contacts': len(surfaces),
         'median_s': float(np.median(times)),
@@ -133,6 +137,33 @@ def time_stance(surfaces, repeats):
         'ray_residual': float(cone.ray_residual),
         'notes': cone.notes,
     }
+
+
+def time_stances(stances, repeats):
+    """
+    Time ``repeats`` fresh compute_giwc calls per stance, in rounds over all stances.
+
+    Interleaving (one call of every stance per round) spreads the slow phases of a shared
+    virtual machine over every stance instead of a few.
+
+    Returns
+    -------
+    dict
+        Name -> result row (see :func:`summarize`).
+
+    """
+    for surfaces in stances.values():
+        time_once(surfaces)  # warm up imports and lazy initialization
+    times = {name: [] for name in stances}
+    cones = {}
+    for _ in range(repeats):
+        for name, surfaces in stances.items():
+            if isinstance(cones.get(name), str):
+                continue  # raised before: reported as an error
+            seconds, cones[name] = time_once(surfaces)
+            if seconds is not None:
+                times[name].append(seconds)
+    return {name: summarize(stances[name], times[name], cones[name]) for name in stances}
 
 
 def build_header(repeats):
@@ -180,12 +211,9 @@ def main(argv=None):
     if args.repeats < 1:
         parser.error('--repeats must be at least 1')
     header = build_header(args.repeats)
-    results = {}
-    for name, surfaces in build_stances().items():
-        time_stance(surfaces, 1)  # warm up imports and lazy initialization
-        row = time_stance(surfaces, args.repeats)
+    results = time_stances(build_stances(), args.repeats)
+    for row in results.values():
         row['verdict'] = judge(row)
-        results[name] = row
     print(f'{header["date"]}  {header["cpu"]}  python {header["python"]}  '
           f'numpy {header["numpy"]}  pycddlib {header["pycddlib"]}  '
           f'repeats {header["repeats"]}')

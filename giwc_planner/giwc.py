@@ -91,6 +91,10 @@ EXACT_FACE_TOLERANCE = 1e-6
 FULL_SPACE_TOLERANCE = 1e-9
 #: Surfaces whose orientations differ by less than this [rad] may be snapped together.
 SNAP_ANGLE = 5e-3
+#: Below this orientation gap [rad] the float path is not tried (snapping directly): in a
+#: sweep of feet 1e-8 to 5e-2 rad apart in roll, pitch and yaw, with and without a 0.1 m
+#: step, no insertion order gave a verified cone below 1e-3 rad.
+FLOAT_MIN_ANGLE = 1e-3
 #: Largest ``u @ g`` of a snapped surface's generator against its original cone.
 SNAP_TOLERANCE = 1e-12
 #: Shrink attempts (each 1.5 times the previous) before snapping gives up.
@@ -421,10 +425,11 @@ def snap_surfaces(surfaces: Sequence[ContactSurface],
     return result, '; '.join(notes)
 
 
-def _has_near_orientations(surfaces: Sequence[ContactSurface]) -> bool:
-    """Return whether two surfaces' orientations differ, by less than SNAP_ANGLE."""
-    return any(0.0 < compute_rotation_angle(a.rotation, b.rotation) < SNAP_ANGLE
-               for i, a in enumerate(surfaces) for b in surfaces[i + 1:])
+def _closest_orientation_gap(surfaces: Sequence[ContactSurface]) -> float:
+    """Return the smallest nonzero angle [rad] between two surfaces' orientations (or inf)."""
+    gaps = [compute_rotation_angle(a.rotation, b.rotation)
+            for i, a in enumerate(surfaces) for b in surfaces[i + 1:]]
+    return min((gap for gap in gaps if gap > 0.0), default=float('inf'))
 
 
 def _convert_float_once(conditioned: np.ndarray, row_order: cdd.RowOrderType):
@@ -512,11 +517,15 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
         if full_residual <= FULL_SPACE_TOLERANCE:
             return Giwc(np.zeros((0, 6)), span_world, 'full_space', 0, 0.0, full_residual,
                         time.perf_counter() - start)
-        # Surfaces a hair apart: one float attempt, then snapping (further orders rarely
-        # help there and would only delay it).
-        row_orders = FLOAT_ROW_ORDERS[:1] if arithmetic == 'auto' \
-            and _has_near_orientations(surfaces) else FLOAT_ROW_ORDERS
+        # Surfaces a hair apart: fewer float attempts before snapping, none at all below
+        # FLOAT_MIN_ANGLE (where they would only delay it).
+        gap = _closest_orientation_gap(surfaces) if arithmetic == 'auto' else float('inf')
+        row_orders = () if gap < FLOAT_MIN_ANGLE else \
+            FLOAT_ROW_ORDERS[:1] if gap < SNAP_ANGLE else FLOAT_ROW_ORDERS
         try:
+            if not row_orders:
+                raise ConeError(f'skipped: surfaces {gap:.2g} rad apart (below '
+                                f'{FLOAT_MIN_ANGLE:g} rad float conversion does not verify)')
             faces, rows_raw, face_residual, ray_residual = _convert_float(
                 surfaces, conditioning, row_orders)
             return Giwc(faces, span_world, 'float', rows_raw, face_residual, ray_residual,
