@@ -49,7 +49,7 @@ from .double_description import (compute_face_from_span, compute_span_from_face,
                                  normalize_rows)
 from .exceptions import ConeError
 from .giwc import compute_conditioning, compute_giwc, map_conditioned_faces
-from .ocp import compute_default_start, compute_height_floor
+from .ocp_data import compute_default_start, compute_height_floor
 from .schedule import compute_stance_schedule, ContactSequence, stance_surfaces
 from .settings import PlannerSettings
 from .wrench_cone import (compute_surface_face, compute_surface_to_world,

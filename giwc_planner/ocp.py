@@ -33,8 +33,10 @@ Notation (seed eq. 8-12), one step ``k = 0..N`` every ``dt`` seconds:
 
 Wrench rows are divided by ``m |g|`` (body weight), so constraint values are in units of
 body weight. Building is separated from solving: :class:`OcpStructure` holds one ``nlpsol``
-per problem shape (horizon, padded row count, contact slots), whose numbers (face matrices,
+per problem shape (horizon, row counts, contact slots), whose numbers (face matrices,
 surface maps, bounds) are all parameters, so a new sequence with the same shape reuses it.
+:mod:`giwc_planner.ocp_data` fills those numbers for one sequence and
+:mod:`giwc_planner.ocp_solve` runs IPOPT and reads the answer.
 """
 
 from dataclasses import dataclass, field
@@ -43,14 +45,11 @@ from typing import Dict, List, Optional, Tuple
 
 import casadi as ca
 import numpy as np
-from scipy.optimize import nnls
 
 from .exceptions import OcpFailed
 from .ocp_derivatives import (compute_dynamics_jacobian, compute_lagrangian_hessian,
                               compute_wrench_jacobian, DecisionLayout, pad_columns)
-from .schedule import ContactSequence, stance_surfaces, StanceSchedule
 from .settings import PlannerSettings
-from .wrench_cone import compute_surface_face, compute_surface_span, compute_surface_to_world
 
 #: Rows of the closed-form face form of one rectangle.
 SURFACE_ROWS = 16
@@ -135,39 +134,6 @@ class Plan:
         return len(self.times) - 1
 
 
-def compute_height_floor(sequence: ContactSequence, schedule: StanceSchedule) -> np.ndarray:
-    """
-    Return ``z_floor`` at each step: the lowest active contact center [m], shape (N + 1,).
-
-    Steps without contact (flight) take the previous step's floor.
-    """
-    floors = []
-    for stance in schedule.stances:
-        surfaces = stance_surfaces(sequence, stance)
-        floors.append(min(s.center[2] for s in surfaces) if surfaces else np.nan)
-    floors = np.array(floors)[schedule.stance_of_step]
-    for k in range(1, len(floors)):
-        if np.isnan(floors[k]):
-            floors[k] = floors[k - 1]
-    return floors
-
-
-def compute_default_start(sequence: ContactSequence, schedule: StanceSchedule,
-                          settings: PlannerSettings) -> np.ndarray:
-    """
-    Return the start used when a sequence gives none [m], shape (3,).
-
-    The CoM starts above the centroid of the initial stance's centers, ``nominal_height``
-    above the lowest of them (clipped into the height band).
-    """
-    surfaces = stance_surfaces(sequence, schedule.stances[0])
-    centers = np.array([s.center for s in surfaces])
-    floor = float(np.min(centers[:, 2]))
-    low, high = settings.height_bounds
-    height = min(max(settings.nominal_height, low), high)
-    return np.array([centers[:, 0].mean(), centers[:, 1].mean(), floor + height])
-
-
 def _blocks_parameter(name: str, block_rows: np.ndarray, num_row_blocks: int, rows,
                       cols: int, block_cols: Optional[np.ndarray] = None,
                       num_col_blocks: Optional[int] = None):
@@ -201,7 +167,7 @@ def _blocks_parameter(name: str, block_rows: np.ndarray, num_row_blocks: int, ro
     return ca.MX(sparsity, values), values
 
 
-def _active_slots(slot_counts: Tuple[int, ...], slots: int) -> np.ndarray:
+def active_slots(slot_counts: Tuple[int, ...], slots: int) -> np.ndarray:
     """Return the indices ``slots k + j`` of the slots in contact (``j < slot_counts[k]``)."""
     return np.array([slots * k + j for k, count in enumerate(slot_counts)
                      for j in range(min(count, slots))], dtype=int)
@@ -333,7 +299,7 @@ class OcpStructure:
             maps, map_values = _block_parameter('A', n + 1, slots, 6)
             # Cone rows only for the slots in contact (a fixed-at-zero slot's rows would
             # still cost IPOPT): block b is active pair b, in step-then-slot order.
-            active = _active_slots(self.slot_counts, slots)
+            active = active_slots(self.slot_counts, slots)
             faces, face_values = _blocks_parameter('U', np.arange(len(active)), len(active),
                                                    SURFACE_ROWS, 6, active, slots * (n + 1))
             parameters += [map_values, face_values]
@@ -394,7 +360,7 @@ class OcpStructure:
             return int(sum(self.face_rows))
         if formulation == 'span':
             return 6 * (num_steps + 1)
-        return 6 * (num_steps + 1) + SURFACE_ROWS * len(_active_slots(self.slot_counts, slots))
+        return 6 * (num_steps + 1) + SURFACE_ROWS * len(active_slots(self.slot_counts, slots))
 
     @property
     def warm_solver(self):
@@ -408,402 +374,3 @@ class OcpStructure:
         """Return the shape key under which this structure is cached."""
         return (self.num_steps, self.formulation, self.width, self.face_rows,
                 self.slot_counts, self.velocity_axis)
-
-
-@dataclass(frozen=True, eq=False)
-class OcpData:
-    """
-    Numbers of one problem instance: parameters, bounds and initial guess of an OcpStructure.
-
-    Attributes
-    ----------
-    p, lbx, ubx, lbg, ubg, x0 : np.ndarray
-        CasADi ``nlpsol`` arguments.
-    floors : np.ndarray
-        Shape (N + 1,), ``z_floor`` per step [m].
-    unit_faces : list of np.ndarray
-        Per step, the unit face rows used for margins: shape (m_k, 6) for ``'face'``,
-        (16, 6 slots) closed-form rows of each contact otherwise.
-    local_spans : list of list of np.ndarray
-        Per step and active contact, the map from its variables to its wrench at the
-        surface center (identity for ``'contact_wrench'``, the span for ``'span'``).
-
-    """
-
-    p: np.ndarray
-    lbx: np.ndarray
-    ubx: np.ndarray
-    lbg: np.ndarray
-    ubg: np.ndarray
-    x0: np.ndarray
-    floors: np.ndarray
-    unit_faces: list
-    local_spans: list
-
-
-def _normalize(rows: np.ndarray) -> np.ndarray:
-    norms = np.linalg.norm(rows, axis=1, keepdims=True)
-    return rows / np.where(norms > 0.0, norms, 1.0)
-
-
-def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
-                   schedule: StanceSchedule, settings: PlannerSettings, start: np.ndarray,
-                   start_velocity: np.ndarray, stance_faces: Optional[List[np.ndarray]] = None
-                   ) -> OcpData:
-    """
-    Fill an :class:`OcpStructure`'s parameters, bounds and a straight-line initial guess.
-
-    Parameters
-    ----------
-    structure : OcpStructure
-        Problem shape matching ``schedule`` and the formulation.
-    sequence : ContactSequence
-        The contacts.
-    schedule : StanceSchedule
-        Stances per step.
-    settings : PlannerSettings
-        Physical parameters.
-    start, start_velocity : np.ndarray
-        Shape (3,), initial CoM position [m] and velocity [m/s].
-    stance_faces : list of np.ndarray, optional
-        Per stance, GIWC face rows (m_s, 6) (``'face'`` formulation only).
-
-    Returns
-    -------
-    OcpData
-        Everything ``nlpsol`` needs for this instance.
-
-    """
-    n = schedule.num_steps
-    gravity = np.array(settings.gravity)
-    gravity_norm = settings.gravity_norm
-    axis = np.array(settings.positive_velocity_axis or (0.0, 0.0, 0.0))
-    floors = compute_height_floor(sequence, schedule)
-    parameters = [gravity / gravity_norm, axis, [settings.dt], [1.0 / gravity_norm]]
-    num_state = 3 * (n + 1)
-    lbx = np.full(structure.num_x, -np.inf)
-    ubx = np.full(structure.num_x, np.inf)
-    low, high = settings.height_bounds
-    z_index = 3 * np.arange(n + 1) + 2
-    lbx[z_index] = floors + low
-    ubx[z_index] = floors + high
-    lbx[0:3] = ubx[0:3] = start
-    lbx[3 * n:3 * n + 3] = ubx[3 * n:3 * n + 3] = sequence.goal
-    lbx[num_state:num_state + 3] = ubx[num_state:num_state + 3] = start_velocity
-    lbx[2 * num_state - 3:2 * num_state] = ubx[2 * num_state - 3:2 * num_state] = 0.0
-    dynamics_rows = structure.layout.num_dynamics_rows
-    lbg, ubg = [np.zeros(dynamics_rows)], [np.zeros(dynamics_rows)]
-    unit_faces, local_spans = [], []
-    if structure.formulation == 'face':
-        for k in range(n + 1):
-            rows = stance_faces[schedule.stance_of_step[k]]
-            parameters.append(rows.ravel(order='F'))
-            unit_faces.append(_normalize(rows))
-            lbg.append(np.full(len(rows), -np.inf))
-            ubg.append(np.zeros(len(rows)))
-    else:
-        blocks = _fill_contact_data(structure, sequence, schedule, parameters, lbx, ubx, lbg,
-                                    ubg, unit_faces, local_spans)
-    if structure.velocity_axis:
-        lbg.append(np.zeros(n + 1))
-        ubg.append(np.full(n + 1, np.inf))
-    x0, forces = _compute_initial_guess(structure, schedule, settings, start, start_velocity,
-                                        np.asarray(sequence.goal), floors)
-    if structure.formulation != 'face':
-        _fill_contact_guess(x0, structure, schedule, blocks, forces)
-    return OcpData(p=np.concatenate([np.ravel(v) for v in parameters]), lbx=lbx, ubx=ubx,
-                   lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), x0=x0, floors=floors,
-                   unit_faces=unit_faces, local_spans=local_spans)
-
-
-def _compute_initial_guess(structure: OcpStructure, schedule: StanceSchedule,
-                           settings: PlannerSettings, start: np.ndarray,
-                           start_velocity: np.ndarray, goal: np.ndarray,
-                           floors: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-    """
-    Return a dynamically consistent initial guess: a minimum-jerk move, Euler-integrated.
-
-    The accelerations of the minimum-jerk profile from start to goal are integrated with
-    the same explicit Euler scheme as the problem, so the guess satisfies the dynamics
-    rows exactly; heights are then clipped
-    into the band. Also returns ``f = (g - u) / |g|`` per step, shape (N + 1, 3).
-    """
-    n = schedule.num_steps
-    dt = settings.dt
-    duration = n * dt
-    tau = np.arange(n) / n
-    # s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, s'' = (60 tau - 180 tau^2 + 120 tau^3) / T^2
-    shape = (60.0 * tau - 180.0 * tau ** 2 + 120.0 * tau ** 3) / duration ** 2
-    accelerations = shape[:, None] * (goal - start)[None, :]
-    positions = np.zeros((n + 1, 3))
-    velocities = np.zeros((n + 1, 3))
-    positions[0], velocities[0] = start, start_velocity
-    for k in range(n):
-        positions[k + 1] = positions[k] + dt * velocities[k]
-        velocities[k + 1] = velocities[k] + dt * accelerations[k]
-    low, high = settings.height_bounds
-    positions[:, 2] = np.clip(positions[:, 2], floors + low, floors + high)
-    gravity = np.array(settings.gravity)
-    forces = (gravity - np.vstack([accelerations, np.zeros((1, 3))])) / settings.gravity_norm
-    x0 = np.zeros(structure.num_x)
-    num_state = 3 * (n + 1)
-    x0[:num_state] = positions.ravel()
-    x0[num_state:2 * num_state] = velocities.ravel()
-    if structure.layout.explicit_acceleration:
-        x0[2 * num_state:2 * num_state + 3 * n] = accelerations.ravel()
-    return x0, forces
-
-
-def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
-                       schedule: StanceSchedule, parameters: list, lbx: np.ndarray,
-                       ubx: np.ndarray, lbg: list, ubg: list, unit_faces: list,
-                       local_spans: list):
-    """Fill parameters and bounds of the per-contact formulations (in place); return the maps."""
-    n = schedule.num_steps
-    slots = structure.width
-    per_slot = CONTACT_VARIABLES[structure.formulation]
-    blocks = np.zeros((6, per_slot * slots * (n + 1)))
-    faces = np.zeros((SURFACE_ROWS, 6 * slots * (n + 1)))
-    first_contact = structure.layout.offsets[3]
-    per_phase = {}  # phase index -> (unit faces, local span, variables-to-world map)
-    for k in range(n + 1):
-        stance = schedule.stances[schedule.stance_of_step[k]]
-        spans = []
-        for j in range(slots):
-            column = per_slot * (slots * k + j)
-            index = first_contact + column
-            if j >= len(stance):
-                lbx[index:index + per_slot] = ubx[index:index + per_slot] = 0.0
-                continue
-            if stance[j] not in per_phase:
-                surface = sequence.phases[stance[j]].surface
-                to_world = compute_surface_to_world(surface)
-                span = compute_surface_span(surface) if structure.formulation == 'span' \
-                    else np.eye(6)
-                per_phase[stance[j]] = (_normalize(compute_surface_face(surface)), span,
-                                        to_world @ span)
-            face, span, block = per_phase[stance[j]]
-            faces[:, 6 * (slots * k + j):6 * (slots * k + j + 1)] = face
-            blocks[:, column:column + per_slot] = block
-            if structure.formulation == 'span':
-                lbx[index:index + per_slot] = 0.0  # generator weights lambda >= 0
-            spans.append(span)
-        unit_faces.append(faces[:, 6 * slots * k:6 * slots * (k + 1)])
-        local_spans.append(spans)
-    parameters.append(blocks.ravel(order='F'))
-    lbg.append(np.zeros(6 * (n + 1)))
-    ubg.append(np.zeros(6 * (n + 1)))
-    if structure.formulation == 'contact_wrench':
-        active = _active_slots(structure.slot_counts, slots)
-        rows = SURFACE_ROWS * len(active)
-        parameters.append(faces.reshape(SURFACE_ROWS, -1, 6)[:, active, :]
-                          .transpose(0, 2, 1).ravel(order='F'))
-        lbg.append(np.full(rows, -np.inf))
-        ubg.append(np.zeros(rows))
-    return blocks
-
-
-def _fill_contact_guess(x0: np.ndarray, structure: OcpStructure, schedule: StanceSchedule,
-                        blocks: np.ndarray, forces: np.ndarray):
-    """
-    Fill the contact variables of the initial guess so each step's balance nearly holds.
-
-    Per step, the contact variables that best cancel the guess's gravito-inertial wrench
-    ``(f, tau)`` [body weights]: non-negative least squares for ``'span'``, least squares
-    for ``'contact_wrench'``.
-
-    Parameters
-    ----------
-    x0 : np.ndarray
-        Initial guess, states filled; contact variables are written in place.
-    structure, schedule
-        The problem and its stances.
-    blocks : np.ndarray
-        Shape (6, per_slot slots (N + 1)), the contact-variable-to-wrench maps.
-    forces : np.ndarray
-        Shape (N + 1, 3), ``(g - u) / |g|`` of the guess.
-
-    """
-    n = schedule.num_steps
-    slots = structure.width
-    per_slot = CONTACT_VARIABLES[structure.formulation]
-    first_contact = structure.layout.offsets[3]
-    num_state = 3 * (n + 1)
-    torques = np.cross(x0[:num_state].reshape(n + 1, 3), forces)
-    for k in range(n + 1):
-        count = min(len(schedule.stances[schedule.stance_of_step[k]]), slots)
-        if count == 0:
-            continue
-        begin = per_slot * slots * k
-        matrix = blocks[:, begin:begin + per_slot * count]
-        wrench = np.concatenate([forces[k], torques[k]])
-        if structure.formulation == 'span':
-            values, _ = nnls(matrix, -wrench)
-        else:
-            values = np.linalg.lstsq(matrix, -wrench, rcond=None)[0]
-        x0[first_contact + begin:first_contact + begin + per_slot * count] = values
-
-
-def _classify_failure(return_status: str) -> str:
-    """Map IPOPT's return status to one word."""
-    if 'Infeasible' in return_status:
-        return 'infeasible'
-    if 'Time' in return_status:
-        return 'time_limit'
-    if 'Iterations' in return_status:
-        return 'max_iterations'
-    return 'solver_error'
-
-
-def _locate_worst(structure: OcpStructure, data: OcpData, x: np.ndarray, g: np.ndarray,
-                  schedule: StanceSchedule) -> Dict:
-    """Return the worst-violated constraint family, step and stance of an iterate."""
-    worst = {'family': 'none', 'step': -1, 'stance': -1, 'violation': 0.0}
-    bound_violation = np.maximum(data.lbx - x, x - data.ubx)
-    index = int(np.argmax(bound_violation))
-    if bound_violation[index] > 0.0:
-        num_state = 3 * (schedule.num_steps + 1)
-        step = (index % num_state) // 3 if index < 2 * num_state else -1
-        boundary = step in (0, schedule.num_steps)
-        worst.update(family='boundary' if boundary else 'height', step=step,
-                     violation=float(bound_violation[index]))
-    row_violation = np.maximum(data.lbg - g, g - data.ubg)
-    offset = 0
-    for family, row_steps in structure.families:
-        block = row_violation[offset:offset + len(row_steps)]
-        if len(block) and block.max() > worst['violation']:
-            local = int(np.argmax(block))
-            worst.update(family=family, step=int(row_steps[local]),
-                         violation=float(block[local]))
-        offset += len(row_steps)
-    if worst['step'] >= 0:
-        worst['stance'] = int(schedule.stance_of_step[min(worst['step'], schedule.num_steps)])
-    return worst
-
-
-def solve_ocp(structure: OcpStructure, data: OcpData, schedule: StanceSchedule,
-              settings: PlannerSettings, warm_start: Optional[Dict[str, np.ndarray]] = None
-              ) -> Tuple[Dict[str, np.ndarray], Dict]:
-    """
-    Run IPOPT on one instance and check its answer.
-
-    Parameters
-    ----------
-    structure : OcpStructure
-        The problem.
-    data : OcpData
-        Its numbers.
-    schedule : StanceSchedule
-        The stance schedule (for failure reports).
-    settings : PlannerSettings
-        For the accepted constraint violation.
-    warm_start : dict, optional
-        ``x``, ``lam_x``, ``lam_g`` of a previous solve of the same structure.
-
-    Returns
-    -------
-    tuple
-        The solution (``x``, ``g``, ``lam_x``, ``lam_g``) and CasADi's stats.
-
-    Raises
-    ------
-    OcpFailed
-        If IPOPT did not succeed or the iterate violates a constraint by more than
-        ``settings.constraint_tolerance``.
-
-    """
-    arguments = {'p': data.p, 'lbx': data.lbx, 'ubx': data.ubx, 'lbg': data.lbg,
-                 'ubg': data.ubg, 'x0': data.x0}
-    solver = structure.solver
-    if warm_start is not None and len(warm_start['x']) == structure.num_x:
-        arguments.update(x0=warm_start['x'], lam_x0=warm_start['lam_x'],
-                         lam_g0=warm_start['lam_g'])
-        solver = structure.warm_solver
-    try:
-        result = solver(**arguments)
-    except RuntimeError as err:
-        raise OcpFailed(f'IPOPT raised: {err}', 'solver_error') from err
-    stats = dict(solver.stats())
-    solution = {key: np.array(result[key]).ravel() for key in ('x', 'g', 'lam_x', 'lam_g')}
-    return_status = str(stats.get('return_status', ''))
-    worst = _locate_worst(structure, data, solution['x'], solution['g'], schedule)
-    if not stats.get('success', False):
-        status = _classify_failure(return_status)
-        raise OcpFailed(
-            f'IPOPT failed ({return_status}) after {stats.get("iter_count", 0)} iterations; '
-            f'worst constraint: {worst["family"]} at step {worst["step"]} '
-            f'(stance {worst["stance"]}), violation {worst["violation"]:.3g}',
-            status, return_status, stats, worst)
-    if worst['violation'] > settings.constraint_tolerance:
-        raise OcpFailed(
-            f'IPOPT reported {return_status} but {worst["family"]} is violated by '
-            f'{worst["violation"]:.3g} at step {worst["step"]}', 'not_verified',
-            return_status, stats, worst)
-    stats['max_violation'] = max(worst['violation'], 0.0)
-    return solution, stats
-
-
-def compute_margins(structure: OcpStructure, data: OcpData, solution: Dict[str, np.ndarray],
-                    schedule: StanceSchedule, settings: PlannerSettings) -> np.ndarray:
-    """
-    Return the GIWC margin of each step, in body weights, shape (N + 1,).
-
-    ``'face'``: ``-max_i u_i . w_gi / (m |g|)`` over the stance's unit face rows, the
-    distance of the normalized wrench to the nearest face (``inf`` for a stance whose cone
-    is all of R^6). Per-contact formulations: the smallest such margin over the active contacts'
-    own wrenches (``'span'``: of the wrenches their generator weights add up to).
-    """
-    n = schedule.num_steps
-    x = solution['x']
-    positions, _, accelerations = extract_trajectory(solution, structure.layout, settings.dt)
-    gravity = np.array(settings.gravity)
-    forces = (gravity - accelerations) / settings.gravity_norm
-    wrenches = np.hstack([forces, np.cross(positions, forces)])
-    margins = np.full(n + 1, np.inf)
-    if structure.formulation == 'face':
-        for k in range(n + 1):
-            if len(data.unit_faces[k]):
-                margins[k] = -np.max(data.unit_faces[k] @ wrenches[k])
-        return margins
-    slots = structure.width
-    per_slot = CONTACT_VARIABLES[structure.formulation]
-    first_contact = structure.layout.offsets[3]
-    for k in range(n + 1):
-        for j, span in enumerate(data.local_spans[k]):
-            index = first_contact + per_slot * (slots * k + j)
-            local = span @ x[index:index + per_slot]  # wrench at the surface center
-            rows = data.unit_faces[k][:, 6 * j:6 * j + 6]
-            margins[k] = min(margins[k], -np.max(rows @ local))
-    return margins
-
-
-def extract_trajectory(solution: Dict[str, np.ndarray], layout: DecisionLayout, dt: float
-                       ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """
-    Split a solution vector into positions, velocities and accelerations.
-
-    Parameters
-    ----------
-    solution : dict
-        ``x`` of the solve.
-    layout : DecisionLayout
-        The structure's decision vector.
-    dt : float
-        Time step [s]: with ``u`` substituted, the accelerations are
-        ``(v_{k+1} - v_k) / dt``.
-
-    Returns
-    -------
-    tuple of np.ndarray
-        Each shape (N + 1, 3); the last acceleration is 0.
-
-    """
-    n = layout.num_steps
-    x = solution['x']
-    p0, v0, u0, _ = layout.offsets
-    positions = x[p0:v0].reshape(n + 1, 3)
-    velocities = x[v0:v0 + 3 * (n + 1)].reshape(n + 1, 3)
-    accelerations = x[u0:u0 + 3 * n].reshape(n, 3) if layout.explicit_acceleration \
-        else np.diff(velocities, axis=0) / dt
-    accelerations = np.vstack([accelerations, np.zeros((1, 3))])
-    return positions, velocities, accelerations

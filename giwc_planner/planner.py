@@ -31,8 +31,9 @@ from .checks import compute_contact_wrench, compute_height_band, find_static_com
 from .exceptions import ContactError, InfeasibleStanceError, OcpFailed
 from .formulation import choose_formulation
 from .giwc import compute_cone_distance, GiwcCache
-from .ocp import (build_ocp_data, compute_default_start, compute_margins,
-                  extract_trajectory, OcpStructure, Plan, solve_ocp)
+from .ocp import OcpStructure, Plan
+from .ocp_data import build_ocp_data, compute_default_start
+from .ocp_solve import compute_margins, extract_trajectory, solve_ocp
 from .schedule import compute_stance_schedule, ContactSequence, stance_surfaces, StanceSchedule
 from .settings import DEFAULTS, PlannerSettings
 

@@ -85,7 +85,7 @@ class ContactSequence:
         Shape (3,), CoM goal position in the planning frame [m].
     start : np.ndarray or None
         Shape (3,), CoM start position [m]; None lets the planner choose (see
-        :func:`giwc_planner.ocp.compute_default_start`).
+        :func:`giwc_planner.ocp_data.compute_default_start`).
     name : str
         Optional label, for logs and recordings.
 
