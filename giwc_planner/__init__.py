@@ -22,7 +22,8 @@ The core (contacts, cones, schedule, optimizer, encoding, recording) is plain Py
 from .contact import ContactSurface, make_surface
 from .exceptions import (ConeError, ContactError, EncodingError, GiwcPlannerError,
                          InfeasibleStanceError, OcpFailed, ParameterError, ScenarioError)
-from .giwc import compute_giwc, Giwc, GiwcCache
+from .giwc import compute_giwc, Giwc
+from .giwc_cache import GiwcCache
 from .ocp import Plan
 from .planner import Planner
 from .schedule import compute_stance_schedule, ContactPhase, ContactSequence

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-Gravito-inertial wrench cone (GIWC) of a stance, verified, with a per-stance cache.
+Gravito-inertial wrench cone (GIWC) of a stance, verified (cached by :mod:`giwc_cache`).
 
 For a stance (set of active surfaces ``i``), the contact wrench about the world origin is
 ``w_c = sum_i A_i w_i`` with ``A_i`` = :func:`~giwc_planner.wrench_cone.compute_surface_to_world`
@@ -51,10 +51,9 @@ A cone that passes neither path raises :class:`~giwc_planner.exceptions.ConeErro
 unverified cone is never returned.
 """
 
-from collections import OrderedDict
 from dataclasses import dataclass
 import time
-from typing import Dict, Sequence, Tuple
+from typing import Sequence, Tuple
 
 import cdd
 import numpy as np
@@ -66,8 +65,7 @@ from .double_description import (compute_face_from_span, compute_integer_generat
                                  compute_span_from_face, normalize_rows,
                                  remove_duplicate_rows)
 from .exceptions import ConeError
-from .wrench_cone import (compute_surface_face, compute_surface_span, compute_surface_to_world,
-                          compute_wrench_transform)
+from .wrench_cone import compute_surface_face, compute_surface_span, compute_surface_to_world
 
 #: Largest ``u @ v`` allowed for unit face rows and unit generators (float path).
 FACE_TOLERANCE = 1e-9
@@ -233,7 +231,7 @@ def compute_cone_distance(surfaces: Sequence[ContactSurface],
     return float(nnls(generators, wrench / norm)[1])
 
 
-def _compute_face_residual(faces: np.ndarray, generators: np.ndarray) -> float:
+def compute_face_residual(faces: np.ndarray, generators: np.ndarray) -> float:
     """Return ``max(u @ v)`` over unit rows and unit columns (<= 0 when all hold)."""
     if faces.size == 0:
         return 0.0
@@ -436,7 +434,7 @@ def _convert_float_once(conditioned: np.ndarray, row_order: cdd.RowOrderType):
     """Convert conditioned generators in float with one insertion order and verify."""
     faces = normalize_rows(compute_face_from_span(conditioned, 'float', row_order))
     faces = faces.reshape(-1, 6)
-    face_residual = _compute_face_residual(faces, conditioned)
+    face_residual = compute_face_residual(faces, conditioned)
     if face_residual > FACE_TOLERANCE:
         raise ConeError(f'faces violated by a generator by {face_residual:.3g}')
     if has_ambiguous_incidence(faces @ conditioned):
@@ -507,7 +505,7 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
         # U_surf w_s <= 0 with w_s = A^-1 w_c = -A^-1 w_gi.
         inverse = np.linalg.inv(compute_surface_to_world(surface))
         faces = normalize_rows(-compute_surface_face(surface) @ inverse)
-        residual = _compute_face_residual(faces, normalize_rows(span_world.T).T)
+        residual = compute_face_residual(faces, normalize_rows(span_world.T).T)
         return Giwc(faces, span_world, 'closed_form', len(faces), residual, 0.0,
                     time.perf_counter() - start)
     notes = []
@@ -549,7 +547,7 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
     integer = compute_integer_generators(conditioned)
     faces = normalize_rows(compute_face_from_span(integer, 'exact', EXACT_ROW_ORDER))
     faces = faces.reshape(-1, 6)
-    face_residual = _compute_face_residual(faces, conditioned)
+    face_residual = compute_face_residual(faces, conditioned)
     if face_residual > EXACT_FACE_TOLERANCE:
         raise ConeError(
             f'{len(surfaces)}-contact stance: exact conversion residual {face_residual:.3g} '
@@ -557,153 +555,3 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
     unique, _ = remove_duplicate_rows(faces)
     return Giwc(map_conditioned_faces(unique, centroid, radius), span_world, 'exact', len(faces),
                 face_residual, float('nan'), time.perf_counter() - start, '; '.join(notes))
-
-
-def compute_canonical_stance(surfaces: Sequence[ContactSurface],
-                             decimals: int = 9) -> Tuple[tuple, ContactSurface, list]:
-    """
-    Express a stance relative to one of its surfaces, chosen so the result is canonical.
-
-    Two stances that differ by a rigid motion (every double support of a regular walk)
-    get the same key, so their GIWC is computed once and moved.
-
-    Parameters
-    ----------
-    surfaces : sequence of ContactSurface
-        The stance.
-    decimals : int
-        Rounding of relative poses in the key [m, -].
-
-    Returns
-    -------
-    tuple
-        The key, the reference surface, and the surfaces in the reference frame (sorted
-        by key).
-
-    """
-    best = None
-    for reference in surfaces:
-        rotation_t = reference.rotation.T
-        # Keys first (cheap, no validation); surfaces are built for the winner only.
-        poses = [(rotation_t @ (s.center - reference.center), rotation_t @ s.rotation)
-                 for s in surfaces]
-        keyed = sorted((_relative_key(s, center, rotation, decimals), i)
-                       for i, (s, (center, rotation)) in enumerate(zip(surfaces, poses)))
-        key = tuple(k for k, _ in keyed)
-        if best is None or key < best[0]:
-            best = (key, reference, poses, [i for _, i in keyed])
-    key, reference, poses, order = best
-    local = [ContactSurface(center=poses[i][0], rotation=poses[i][1],
-                            length=surfaces[i].length, width=surfaces[i].width,
-                            mu=surfaces[i].mu, friction_model=surfaces[i].friction_model,
-                            name=surfaces[i].name) for i in order]
-    return key, reference, local
-
-
-def _relative_key(surface: ContactSurface, center: np.ndarray, rotation: np.ndarray,
-                  decimals: int) -> tuple:
-    """Return ``ContactSurface.key`` of ``surface`` moved to the pose (center, rotation)."""
-    return (tuple(np.round(center, decimals)), tuple(np.round(rotation, decimals).ravel()),
-            round(surface.length, decimals), round(surface.width, decimals),
-            round(surface.mu, decimals), surface.friction_model)
-
-
-def transform_giwc(cone: Giwc, rotation: np.ndarray, position: np.ndarray,
-                   surfaces: Sequence[ContactSurface]) -> Giwc:
-    """
-    Move a GIWC computed in a local frame to the world frame, re-checking its faces.
-
-    Parameters
-    ----------
-    cone : Giwc
-        Cone of the stance expressed in the local frame (``rotation``, ``position``).
-    rotation, position : np.ndarray
-        Local-to-world rotation (3, 3) and local origin in the world [m] (3,).
-    surfaces : sequence of ContactSurface
-        The world-frame stance, to re-check the moved faces against its own generators.
-
-    Returns
-    -------
-    Giwc
-        The world-frame cone; same method and provenance, plus the re-check residual.
-
-    Raises
-    ------
-    ConeError
-        If the moved faces are violated by a world-frame generator.
-
-    """
-    start = time.perf_counter()
-    local_to_world = compute_wrench_transform(rotation, position)
-    faces = normalize_rows(cone.faces @ np.linalg.inv(local_to_world)).reshape(-1, 6)
-    # A snapped cone describes its smaller snapped stance: check against that, moved.
-    span = local_to_world @ cone.span if cone.method == 'snapped' \
-        else -compute_stance_span(surfaces)
-    residual = _compute_face_residual(faces, normalize_rows(span.T).T)
-    if residual > max(FACE_TOLERANCE, EXACT_FACE_TOLERANCE if cone.method == 'exact' else 0):
-        raise ConeError(f'moved GIWC violated by a generator by {residual:.3g}')
-    return Giwc(faces, span, cone.method, cone.rows_raw, max(cone.face_residual, residual),
-                cone.ray_residual, cone.time_s + time.perf_counter() - start, cone.notes)
-
-
-class GiwcCache:
-    """
-    Bounded least-recently-used cache of stance GIWCs.
-
-    Two levels: the exact stance (same :meth:`ContactSurface.key` in any order) returns the
-    same :class:`Giwc` object; a stance equal to a cached one up to a rigid motion reuses
-    its cone, moved by :func:`transform_giwc`, so no double description runs again.
-
-    Parameters
-    ----------
-    capacity : int
-        Maximum number of stances kept at each level.
-    arithmetic : str
-        Passed to :func:`compute_giwc`.
-
-    """
-
-    def __init__(self, capacity: int = 256, arithmetic: str = 'auto'):
-        self.capacity = int(capacity)
-        self.arithmetic = arithmetic
-        self._entries: 'OrderedDict[tuple, Giwc]' = OrderedDict()
-        self._relative: 'OrderedDict[tuple, Giwc]' = OrderedDict()
-        self.hits = 0
-        self.relative_hits = 0
-        self.misses = 0
-
-    @staticmethod
-    def _remember(entries: OrderedDict, key: tuple, cone: Giwc, capacity: int):
-        entries[key] = cone
-        while len(entries) > capacity:
-            entries.popitem(last=False)
-
-    def get(self, surfaces: Sequence[ContactSurface]) -> Giwc:
-        """Return the GIWC of ``surfaces``, computing a double description only if new."""
-        key = tuple(sorted(surface.key() for surface in surfaces))
-        cone = self._entries.get(key)
-        if cone is not None:
-            self._entries.move_to_end(key)
-            self.hits += 1
-            return cone
-        relative_key, reference, local = compute_canonical_stance(surfaces)
-        local_cone = self._relative.get(relative_key)
-        if local_cone is None:
-            self.misses += 1
-            local_cone = compute_giwc(local, self.arithmetic)
-            self._remember(self._relative, relative_key, local_cone, self.capacity)
-        else:
-            self._relative.move_to_end(relative_key)
-            self.relative_hits += 1
-        cone = transform_giwc(local_cone, reference.rotation, reference.center, surfaces)
-        self._remember(self._entries, key, cone, self.capacity)
-        return cone
-
-    def __len__(self) -> int:
-        """Return the number of cached stances."""
-        return len(self._entries)
-
-    def stats(self) -> Dict[str, int]:
-        """Return hits (exact and up to a rigid motion), misses and size."""
-        return {'hits': self.hits, 'relative_hits': self.relative_hits,
-                'misses': self.misses, 'size': len(self)}

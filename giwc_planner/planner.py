@@ -30,7 +30,8 @@ import numpy as np
 from .checks import compute_contact_wrench, compute_height_band, find_static_com
 from .exceptions import ContactError, InfeasibleStanceError, OcpFailed
 from .formulation import choose_formulation
-from .giwc import compute_cone_distance, GiwcCache
+from .giwc import compute_cone_distance
+from .giwc_cache import GiwcCache
 from .ocp import OcpStructure, Plan
 from .ocp_data import build_ocp_data, compute_default_start
 from .ocp_solve import compute_margins, extract_trajectory, solve_ocp

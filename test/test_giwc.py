@@ -29,7 +29,8 @@ import zlib
 from giwc_planner.checks import compute_realizability_residuals, compute_wrench_generators
 from giwc_planner.contact import ContactSurface, make_surface
 from giwc_planner.exceptions import ConeError
-from giwc_planner.giwc import compute_giwc, Giwc, GiwcCache
+from giwc_planner.giwc import compute_giwc, Giwc
+from giwc_planner.giwc_cache import GiwcCache
 from giwc_planner.wrench_cone import compute_surface_face
 import numpy as np
 import pytest
