@@ -27,12 +27,17 @@ Notation (seed eq. 8-12), one step ``k = 0..N`` every ``dt`` seconds:
 - ``'contact_wrench'`` formulation: per active contact ``j`` a wrench ``w_kj`` (surface
   frame, at its center) with ``U_surf_j w_kj <= 0`` (closed form, exact for any geometry)
   and ``sum_j A_j w_kj + w_gi(p_k, u_k) = 0``; no double description at all;
+- ``'span'`` formulation: per active contact non-negative weights ``lambda_kj`` on its 16
+  corner pyramid edges, ``sum_j A_j V_surf_j lambda_kj + w_gi(p_k, u_k) = 0``; no double
+  description either;
 - height band ``z_floor(k) + low <= p_z <= z_floor(k) + high`` with ``z_floor`` the lowest
   active contact center (eq. 12), start position and velocity, goal position, zero final
   velocity, and optionally ``v_k . axis >= 0``.
 
 Wrench rows are divided by ``m |g|`` (body weight), so constraint values are in units of
-body weight. Building is separated from solving: :class:`OcpStructure` holds one ``nlpsol``
+body weight. ``face`` keeps ``u`` as variables with its Euler rows; the other two
+substitute ``u_k = (v_{k+1} - v_k) / dt`` (see :mod:`giwc_planner.ocp_derivatives`).
+Building is separated from solving: :class:`OcpStructure` holds one ``nlpsol``
 per problem shape (horizon, row counts, contact slots), whose numbers (face matrices,
 surface maps, bounds) are all parameters, so a new sequence with the same shape reuses it.
 :mod:`giwc_planner.ocp_data` fills those numbers for one sequence and
