@@ -276,8 +276,23 @@ class ContactSurface:
             Rounded center, rotation, sizes, mu and friction model.
 
         """
-        return (tuple(np.round(self.center, decimals)),
-                tuple(np.round(self.rotation, decimals).ravel()),
+        return self.key_at(self.center, self.rotation, decimals)
+
+    def key_at(self, center: np.ndarray, rotation: np.ndarray, decimals: int = 12) -> tuple:
+        """
+        Return :meth:`key` of this surface moved to another pose, without building it.
+
+        Parameters
+        ----------
+        center : np.ndarray
+            Shape (3,), the pose's center [m].
+        rotation : np.ndarray
+            Shape (3, 3), the pose's rotation.
+        decimals : int
+            Rounding applied to floats before hashing.
+
+        """
+        return (tuple(np.round(center, decimals)), tuple(np.round(rotation, decimals).ravel()),
                 round(self.length, decimals), round(self.width, decimals),
                 round(self.mu, decimals), self.friction_model)
 

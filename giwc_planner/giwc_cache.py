@@ -23,6 +23,7 @@ generators.
 """
 
 from collections import OrderedDict
+from dataclasses import replace
 import time
 from typing import Dict, Sequence, Tuple
 
@@ -64,25 +65,14 @@ def compute_canonical_stance(surfaces: Sequence[ContactSurface],
         # Keys first (cheap, no validation); surfaces are built for the winner only.
         poses = [(rotation_t @ (s.center - reference.center), rotation_t @ s.rotation)
                  for s in surfaces]
-        keyed = sorted((_relative_key(s, center, rotation, decimals), i)
+        keyed = sorted((s.key_at(center, rotation, decimals), i)
                        for i, (s, (center, rotation)) in enumerate(zip(surfaces, poses)))
         key = tuple(k for k, _ in keyed)
         if best is None or key < best[0]:
             best = (key, reference, poses, [i for _, i in keyed])
     key, reference, poses, order = best
-    local = [ContactSurface(center=poses[i][0], rotation=poses[i][1],
-                            length=surfaces[i].length, width=surfaces[i].width,
-                            mu=surfaces[i].mu, friction_model=surfaces[i].friction_model,
-                            name=surfaces[i].name) for i in order]
+    local = [replace(surfaces[i], center=poses[i][0], rotation=poses[i][1]) for i in order]
     return key, reference, local
-
-
-def _relative_key(surface: ContactSurface, center: np.ndarray, rotation: np.ndarray,
-                  decimals: int) -> tuple:
-    """Return ``ContactSurface.key`` of ``surface`` moved to the pose (center, rotation)."""
-    return (tuple(np.round(center, decimals)), tuple(np.round(rotation, decimals).ravel()),
-            round(surface.length, decimals), round(surface.width, decimals),
-            round(surface.mu, decimals), surface.friction_model)
 
 
 def transform_giwc(cone: Giwc, rotation: np.ndarray, position: np.ndarray,
