@@ -48,12 +48,12 @@ import numpy as np
 from .double_description import (compute_face_from_span, compute_span_from_face,
                                  normalize_rows)
 from .exceptions import ConeError
-from .giwc import compute_conditioning, compute_giwc, map_conditioned_faces
+from .giwc import (compute_conditioning, compute_giwc, condition_wrenches,
+                   map_conditioned_faces)
 from .ocp_data import compute_default_start, compute_height_floor
 from .schedule import compute_stance_schedule, ContactSequence, stance_surfaces
 from .settings import PlannerSettings
-from .wrench_cone import (compute_surface_face, compute_surface_to_world,
-                          compute_wrench_transform)
+from .wrench_cone import compute_surface_face, compute_surface_to_world
 
 
 def compute_seed_giwc(surfaces) -> np.ndarray:
@@ -84,8 +84,7 @@ def compute_seed_giwc(surfaces) -> np.ndarray:
              @ compute_span_from_face(compute_surface_face(surface), 'float')
              for surface in surfaces]
     centroid, radius = compute_conditioning(surfaces)
-    conditioned = compute_wrench_transform(np.eye(3), -centroid) @ np.hstack(spans)
-    conditioned[3:] /= radius
+    conditioned = condition_wrenches(np.hstack(spans), centroid, radius)
     try:
         faces = compute_face_from_span(normalize_rows(conditioned.T).T, 'float')
     except ConeError:

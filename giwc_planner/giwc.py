@@ -193,6 +193,33 @@ def compute_conditioning(surfaces: Sequence[ContactSurface]) -> Tuple[np.ndarray
     return centroid, radius
 
 
+def condition_wrenches(wrenches: np.ndarray, centroid: np.ndarray,
+                       radius: float) -> np.ndarray:
+    """
+    Return wrenches about the world origin taken about ``centroid``, torques over ``radius``.
+
+    Parameters
+    ----------
+    wrenches : np.ndarray
+        Shape (6,) or (6, k), ``(f, tau)`` about the world origin.
+    centroid : np.ndarray
+        Shape (3,), new reference point [m].
+    radius : float
+        Torque scale [m].
+
+    Returns
+    -------
+    np.ndarray
+        Same shape, ``(f, (tau - centroid x f) / radius)``; the inverse of
+        :func:`map_conditioned_faces` on the face side.
+
+    """
+    conditioned = np.array(wrenches, dtype=float)
+    forces = conditioned[:3]
+    conditioned[3:] = (conditioned[3:] - np.cross(centroid, forces, axis=0)) / radius
+    return conditioned
+
+
 def _compute_conditioned_span(surfaces: Sequence[ContactSurface]):
     """
     Return the stance's generators conditioned for double description, and the conditioning.
@@ -223,8 +250,7 @@ def compute_cone_distance(surfaces: Sequence[ContactSurface],
 
     """
     generators, centroid, radius = _compute_conditioned_span(surfaces)
-    wrench = np.array(wrench_contact, dtype=float)
-    wrench[3:] = (wrench[3:] - np.cross(centroid, wrench[:3])) / radius
+    wrench = condition_wrenches(wrench_contact, centroid, radius)
     norm = float(np.linalg.norm(wrench))
     if norm == 0.0:
         return 0.0
@@ -509,8 +535,8 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
         return Giwc(faces, span_world, 'closed_form', len(faces), residual, 0.0,
                     time.perf_counter() - start)
     notes = []
+    conditioning = _compute_conditioned_span(surfaces)
     if arithmetic in ('auto', 'float'):
-        conditioning = _compute_conditioned_span(surfaces)
         full_residual = _compute_full_space_residual(conditioning[0])
         if full_residual <= FULL_SPACE_TOLERANCE:
             return Giwc(np.zeros((0, 6)), span_world, 'full_space', 0, 0.0, full_residual,
@@ -520,16 +546,17 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
         gap = _closest_orientation_gap(surfaces) if arithmetic == 'auto' else float('inf')
         row_orders = () if gap < FLOAT_MIN_ANGLE else \
             FLOAT_ROW_ORDERS[:1] if gap < SNAP_ANGLE else FLOAT_ROW_ORDERS
-        try:
-            if not row_orders:
-                raise ConeError(f'skipped: surfaces {gap:.2g} rad apart (below '
-                                f'{FLOAT_MIN_ANGLE:g} rad float conversion does not verify)')
-            faces, rows_raw, face_residual, ray_residual = _convert_float(
-                surfaces, conditioning, row_orders)
-            return Giwc(faces, span_world, 'float', rows_raw, face_residual, ray_residual,
-                        time.perf_counter() - start)
-        except ConeError as err:
-            notes.append(f'float conversion failed: {err}')
+        if not row_orders:
+            notes.append(f'float conversion skipped: surfaces {gap:.2g} rad apart (below '
+                         f'{FLOAT_MIN_ANGLE:g} rad float conversion does not verify)')
+        else:
+            try:
+                faces, rows_raw, face_residual, ray_residual = _convert_float(
+                    surfaces, conditioning, row_orders)
+                return Giwc(faces, span_world, 'float', rows_raw, face_residual,
+                            ray_residual, time.perf_counter() - start)
+            except ConeError as err:
+                notes.append(f'float conversion failed: {err}')
         if arithmetic == 'float':
             raise ConeError(f'{len(surfaces)}-contact stance: {"; ".join(notes)}')
         try:
@@ -543,7 +570,7 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
                             '; '.join(notes))
         except ConeError as err:
             notes.append(f'snapped conversion failed: {err}')
-    conditioned, centroid, radius = _compute_conditioned_span(surfaces)
+    conditioned, centroid, radius = conditioning
     integer = compute_integer_generators(conditioned)
     faces = normalize_rows(compute_face_from_span(integer, 'exact', EXACT_ROW_ORDER))
     faces = faces.reshape(-1, 6)
