@@ -280,25 +280,20 @@ class OcpStructure:
         # Constraint families with the step of each of their rows.
         self.families = [('dynamics', np.tile(np.repeat(steps[:-1], 3),
                                               layout.num_dynamics_rows // (3 * n)))]
-        multipliers = ca.MX.sym('lam_g', layout.num_dynamics_rows
-                                + self._count_rows(n, formulation, slots)
-                                + (n + 1 if velocity_axis else 0))
-        # Multipliers of the rows after the dynamics, and the wrench-space multipliers
-        # (d rows / d w)^T lambda whose torque part weights the Hessian.
-        first = multipliers[layout.num_dynamics_rows:]
+        # Rows that see w_k through a matrix (face), not directly (balance rows); see below.
+        wrench_rows = None
         if formulation == 'face':
             faces, values = _block_diagonal_parameter('U', n + 1, np.array(self.face_rows), 6)
             parameters.append(values)
             constraints.append(ca.mtimes(faces, wrenches))
             jacobian.append(ca.mtimes(faces, wrench_jacobian))
-            wrench_weights = ca.mtimes(faces.T, first[:sum(self.face_rows)])
+            wrench_rows = faces
             self.families.append(('giwc', np.repeat(steps, self.face_rows)))
         elif formulation == 'span':
             spans, span_values = _block_parameter('V', n + 1, slots, per_slot)
             parameters.append(span_values)
             constraints.append(wrenches + ca.mtimes(spans, parts[3]))
             jacobian.append(wrench_jacobian + pad_columns(spans, contact_start, layout.size))
-            wrench_weights = first[:6 * (n + 1)]
             self.families.append(('balance', np.repeat(steps, 6)))
         else:
             maps, map_values = _block_parameter('A', n + 1, slots, 6)
@@ -312,7 +307,6 @@ class OcpStructure:
             constraints += [wrenches + ca.mtimes(maps, contact), ca.mtimes(faces, contact)]
             jacobian += [wrench_jacobian + pad_columns(maps, contact_start, layout.size),
                          pad_columns(faces, contact_start, layout.size)]
-            wrench_weights = first[:6 * (n + 1)]
             self.families += [('balance', np.repeat(steps, 6)),
                               ('giwc', np.repeat(active // slots, SURFACE_ROWS))]
         if velocity_axis:
@@ -321,13 +315,17 @@ class OcpStructure:
             jacobian.append(ca.jacobian(axis_rows, x))
             self.families.append(('velocity_axis', steps))
         g = ca.vertcat(*constraints)
-        assert g.shape[0] == multipliers.shape[0], 'row count of the multipliers'
         p = ca.vertcat(*parameters)
         cost = ca.sumsqr(accelerations) * dt  # [m^2/s^3]
         self._nlp = {'x': x, 'p': p, 'f': cost, 'g': g}
-        # The Lagrangian's Hessian, written out too: the cost's diagonal plus the torque
-        # part of the wrench multipliers times d2 (p x f) / dp du.
+        # The Lagrangian's Hessian, written out too: the cost's part plus the torque part of
+        # the wrench-space multipliers (d rows / d w)^T lambda times d2 (p x f) / dp du. The
+        # rows right after the dynamics are the face rows (U w) or the balance rows (w + ...).
         objective_weight = ca.MX.sym('lam_f')
+        multipliers = ca.MX.sym('lam_g', g.shape[0])
+        after_dynamics = multipliers[layout.num_dynamics_rows:]
+        wrench_weights = after_dynamics[:6 * (n + 1)] if wrench_rows is None else \
+            ca.mtimes(wrench_rows.T, after_dynamics[:wrench_rows.shape[0]])
         torque_index = (6 * steps[:, None] + 3 + np.arange(3)).ravel().tolist()
         hessian = compute_lagrangian_hessian(layout, wrench_weights[torque_index],
                                              objective_weight, dt, inverse_gravity)
@@ -358,14 +356,6 @@ class OcpStructure:
         self.num_x = x.shape[0]
         self.num_g = g.shape[0]
         self.build_time_s = time.perf_counter() - start
-
-    def _count_rows(self, num_steps: int, formulation: str, slots: int) -> int:
-        """Return the number of constraint rows of the formulation (after the dynamics)."""
-        if formulation == 'face':
-            return int(sum(self.face_rows))
-        if formulation == 'span':
-            return 6 * (num_steps + 1)
-        return 6 * (num_steps + 1) + SURFACE_ROWS * len(active_slots(self.slot_counts, slots))
 
     @property
     def warm_solver(self):
