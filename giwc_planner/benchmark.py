@@ -303,6 +303,12 @@ def _ms(value: Optional[float]) -> str:
     return '-' if value is None else f'{1e3 * value:.1f}'
 
 
+def _label(row: Dict[str, object]) -> str:
+    """Return a row's formulation, with what ``auto`` chose (``'auto:span'``)."""
+    chosen = row.get('chosen')
+    return f'{row["formulation"]}:{",".join(chosen)}' if chosen else str(row['formulation'])
+
+
 def format_table(rows: List[Dict[str, object]]) -> str:
     """Return the offline results as a fixed-width text table."""
     lines = [f'{"scenario":19s} {"formulation":14s} {"N":>4s} {"cold ms":>8s} '
@@ -321,7 +327,7 @@ def format_table(rows: List[Dict[str, object]]) -> str:
         seed = SEED_TIMES.get(row['scenario'])
         verdicts = row.get('verdicts', {})
         lines.append(
-            f'{row["scenario"]:19s} {row["formulation"]:14s} {row.get("steps") or "-":>4} '
+            f'{row["scenario"]:19s} {_label(row):14s} {row.get("steps") or "-":>4} '
             f'{_ms(cold["median_s"]):>8s} {_ms(warm.get("median_s")):>8s} {split:>26s} '
             f'{iters:>7s} {correct:>7s} {ratio:>9s} '
             f'{"-" if seed is None else f"{seed:.4f}":>7s} '
@@ -372,11 +378,11 @@ def run_offline(scenarios: List[str], formulations: List[str], repeats: int,
         steps = Planner(base_settings).compute_schedule(scenario.sequence).num_steps
         scenario_rows = []
         for formulation in formulations:
-            used = sorted({run['formulation'] for run in cold[formulation] if run['success']})
-            label = f'{formulation}:{",".join(used)}' if formulation == 'auto' and used \
-                else formulation
+            chosen = sorted({run['formulation'] for run in cold[formulation]
+                             if run['success']}) if formulation == 'auto' else []
             runs = {'cold': cold[formulation], 'warm': warm[formulation]}
-            scenario_rows.append({'scenario': name, 'formulation': label, 'steps': steps,
+            scenario_rows.append({'scenario': name, 'formulation': formulation,
+                                  'chosen': chosen, 'steps': steps,
                                   'cold': summarize(runs['cold']),
                                   'warm': summarize(runs['warm']), 'runs': runs})
             print(f'  {name} {formulation}: cold {_ms(scenario_rows[-1]["cold"]["median_s"])}'
@@ -403,8 +409,8 @@ def run_offline(scenarios: List[str], formulations: List[str], repeats: int,
 def aggregate(rows: List[Dict[str, object]]) -> Dict[str, Dict[str, object]]:
     """Return per formulation the shifted geometric mean of the cold medians."""
     result = {}
-    for formulation in sorted({row['formulation'] for row in rows}):
-        selected = [row for row in rows if row['formulation'] == formulation]
+    for formulation in sorted({_label(row) for row in rows}):
+        selected = [row for row in rows if _label(row) == formulation]
         times = [row['cold']['median_s'] for row in selected]
         result[formulation] = {
             'cold_shifted_geomean_s': shifted_geometric_mean(times),
@@ -581,8 +587,7 @@ def run_latency(scenarios: List[str], formulations: List[str], repeats: int,
     """
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     os.environ['ROS_DOMAIN_ID'] = str(random.randint(100, 199))
-    offline = {(row['scenario'], row['formulation'].split(':')[0]): row
-               for row in offline_rows}
+    offline = {(row['scenario'], row['formulation']): row for row in offline_rows}
     groups: Dict[str, List] = {}
     for name in scenarios:
         scenario = load_scenario(name)
