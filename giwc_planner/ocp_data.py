@@ -17,15 +17,15 @@ The numbers of one CoM problem instance: parameters, bounds and initial guess.
 
 :func:`build_ocp_data` turns a contact sequence and its schedule into the arguments of an
 :class:`~giwc_planner.ocp.OcpStructure`'s solver: face matrices or surface maps, height
-bands, boundary conditions, and a dynamically consistent initial guess.
+bands, boundary conditions, and the initial guess of :mod:`giwc_planner.initial_guess`.
 """
 
 from dataclasses import dataclass
-from typing import List, Optional, Tuple
+from typing import List, Optional
 
 import numpy as np
-from scipy.optimize import nnls
 
+from .initial_guess import compute_initial_guess, fill_contact_guess
 from .ocp import active_slots, CONTACT_VARIABLES, OcpStructure, SURFACE_ROWS
 from .schedule import ContactSequence, stance_surfaces, StanceSchedule
 from .settings import PlannerSettings
@@ -106,7 +106,7 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
                    start_velocity: np.ndarray, stance_faces: Optional[List[np.ndarray]] = None
                    ) -> OcpData:
     """
-    Fill an :class:`OcpStructure`'s parameters, bounds and a straight-line initial guess.
+    Fill an :class:`OcpStructure`'s parameters, bounds and initial guess.
 
     Parameters
     ----------
@@ -162,51 +162,13 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
     if structure.velocity_axis:
         lbg.append(np.zeros(n + 1))
         ubg.append(np.full(n + 1, np.inf))
-    x0, forces = _compute_initial_guess(structure, schedule, settings, start, start_velocity,
-                                        np.asarray(sequence.goal), floors)
+    x0, forces = compute_initial_guess(structure, schedule, settings, start, start_velocity,
+                                       np.asarray(sequence.goal), floors)
     if structure.formulation != 'face':
-        _fill_contact_guess(x0, structure, schedule, blocks, forces)
+        fill_contact_guess(x0, structure, schedule, blocks, forces)
     return OcpData(p=np.concatenate([np.ravel(v) for v in parameters]), lbx=lbx, ubx=ubx,
                    lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), x0=x0, floors=floors,
                    unit_faces=unit_faces, local_spans=local_spans)
-
-
-def _compute_initial_guess(structure: OcpStructure, schedule: StanceSchedule,
-                           settings: PlannerSettings, start: np.ndarray,
-                           start_velocity: np.ndarray, goal: np.ndarray,
-                           floors: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-    """
-    Return a dynamically consistent initial guess: a minimum-jerk move, Euler-integrated.
-
-    The accelerations of the minimum-jerk profile from start to goal are integrated with
-    the same explicit Euler scheme as the problem, so the guess satisfies the dynamics
-    rows exactly; heights are then clipped
-    into the band. Also returns ``f = (g - u) / |g|`` per step, shape (N + 1, 3).
-    """
-    n = schedule.num_steps
-    dt = settings.dt
-    duration = n * dt
-    tau = np.arange(n) / n
-    # s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5, s'' = (60 tau - 180 tau^2 + 120 tau^3) / T^2
-    shape = (60.0 * tau - 180.0 * tau ** 2 + 120.0 * tau ** 3) / duration ** 2
-    accelerations = shape[:, None] * (goal - start)[None, :]
-    positions = np.zeros((n + 1, 3))
-    velocities = np.zeros((n + 1, 3))
-    positions[0], velocities[0] = start, start_velocity
-    for k in range(n):
-        positions[k + 1] = positions[k] + dt * velocities[k]
-        velocities[k + 1] = velocities[k] + dt * accelerations[k]
-    low, high = settings.height_bounds
-    positions[:, 2] = np.clip(positions[:, 2], floors + low, floors + high)
-    gravity = np.array(settings.gravity)
-    forces = (gravity - np.vstack([accelerations, np.zeros((1, 3))])) / settings.gravity_norm
-    x0 = np.zeros(structure.num_x)
-    num_state = 3 * (n + 1)
-    x0[:num_state] = positions.ravel()
-    x0[num_state:2 * num_state] = velocities.ravel()
-    if structure.layout.explicit_acceleration:
-        x0[2 * num_state:2 * num_state + 3 * n] = accelerations.ravel()
-    return x0, forces
 
 
 def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
@@ -256,44 +218,3 @@ def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
         lbg.append(np.full(rows, -np.inf))
         ubg.append(np.zeros(rows))
     return blocks
-
-
-def _fill_contact_guess(x0: np.ndarray, structure: OcpStructure, schedule: StanceSchedule,
-                        blocks: np.ndarray, forces: np.ndarray):
-    """
-    Fill the contact variables of the initial guess so each step's balance nearly holds.
-
-    Per step, the contact variables that best cancel the guess's gravito-inertial wrench
-    ``(f, tau)`` [body weights]: non-negative least squares for ``'span'``, least squares
-    for ``'contact_wrench'``.
-
-    Parameters
-    ----------
-    x0 : np.ndarray
-        Initial guess, states filled; contact variables are written in place.
-    structure, schedule
-        The problem and its stances.
-    blocks : np.ndarray
-        Shape (6, per_slot slots (N + 1)), the contact-variable-to-wrench maps.
-    forces : np.ndarray
-        Shape (N + 1, 3), ``(g - u) / |g|`` of the guess.
-
-    """
-    n = schedule.num_steps
-    slots = structure.width
-    per_slot = CONTACT_VARIABLES[structure.formulation]
-    first_contact = structure.layout.offsets[3]
-    num_state = 3 * (n + 1)
-    torques = np.cross(x0[:num_state].reshape(n + 1, 3), forces)
-    for k in range(n + 1):
-        count = min(len(schedule.stances[schedule.stance_of_step[k]]), slots)
-        if count == 0:
-            continue
-        begin = per_slot * slots * k
-        matrix = blocks[:, begin:begin + per_slot * count]
-        wrench = np.concatenate([forces[k], torques[k]])
-        if structure.formulation == 'span':
-            values, _ = nnls(matrix, -wrench)
-        else:
-            values = np.linalg.lstsq(matrix, -wrench, rcond=None)[0]
-        x0[first_contact + begin:first_contact + begin + per_slot * count] = values
