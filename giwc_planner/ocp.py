@@ -193,6 +193,21 @@ def _block_parameter(name: str, steps: int, slots: int, cols: int):
     return _blocks_parameter(name, np.repeat(np.arange(steps), slots), steps, 6, cols)
 
 
+def compute_ipopt_options(settings: PlannerSettings) -> Dict:
+    """Return the IPOPT options of cold solves (warm solves add WARM_START_OPTIONS)."""
+    options = {
+        'print_level': 0, 'max_iter': settings.max_iter, 'tol': settings.tol,
+        'max_wall_time': settings.max_wall_time, 'linear_solver': settings.linear_solver,
+        'mu_strategy': settings.mu_strategy, 'mu_init': settings.mu_init,
+        'min_refinement_steps': settings.min_refinement_steps,
+    }
+    if settings.linear_solver == 'mumps':
+        options.update(mumps_pivot_order=settings.mumps_pivot_order,
+                       mumps_scaling=settings.mumps_scaling,
+                       mumps_permuting_scaling=settings.mumps_permuting_scaling)
+    return options
+
+
 def _create_solver(name: str, nlp: Dict, options: Dict):
     """Create the IPOPT solver; bad options (an unknown linear solver) become OcpFailed."""
     try:
@@ -338,19 +353,9 @@ class OcpStructure:
                                     [hessian],
                                     ['x', 'p', 'lam_f', 'lam_g'], ['triu_hess_gamma_x_x']),
         }
-        self._options = {
-            **derivatives,
-            'ipopt.print_level': 0, 'print_time': False, 'ipopt.sb': 'yes',
-            'ipopt.max_iter': settings.max_iter, 'ipopt.tol': settings.tol,
-            'ipopt.max_wall_time': settings.max_wall_time,
-            'ipopt.linear_solver': settings.linear_solver,
-            'ipopt.mu_strategy': settings.mu_strategy,
-        }
-        if settings.linear_solver == 'mumps':
-            self._options.update({
-                'ipopt.mumps_pivot_order': settings.mumps_pivot_order,
-                'ipopt.mumps_scaling': settings.mumps_scaling,
-                'ipopt.mumps_permuting_scaling': settings.mumps_permuting_scaling})
+        self._options = {**derivatives, 'print_time': False, 'ipopt.sb': 'yes',
+                         **{f'ipopt.{key}': value
+                            for key, value in compute_ipopt_options(settings).items()}}
         self.solver = _create_solver('com_ocp', self._nlp, self._options)
         self._warm_solver = None
         self.num_x = x.shape[0]
