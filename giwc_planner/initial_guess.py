@@ -41,6 +41,7 @@ from typing import Tuple
 
 import numpy as np
 from scipy.linalg import solveh_banded
+from scipy.linalg.lapack import dpbsv
 from scipy.optimize import nnls
 
 from .ocp import CONTACT_VARIABLES, OcpStructure
@@ -128,7 +129,10 @@ def _solve_free(bands: np.ndarray, rhs: np.ndarray, z: np.ndarray,
     if len(index):
         z[index] = 0.0
         right = (rhs - _multiply_banded(bands, z))[index]
-        z[index] = solveh_banded(_sub_bands(bands, index), right, check_finite=False)
+        # LAPACK's banded Cholesky directly: solveh_banded's checks cost 4x the solve here.
+        _, z[index], info = dpbsv(_sub_bands(bands, index), right)
+        if info != 0:  # a principal submatrix of a positive definite Q is positive definite
+            raise np.linalg.LinAlgError(f'banded Cholesky failed (LAPACK info {info})')
     return z
 
 
