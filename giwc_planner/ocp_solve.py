@@ -156,13 +156,14 @@ def compute_margins(structure: OcpStructure, data: OcpData, solution: Dict[str, 
         return margins
     slots = structure.width
     per_slot = CONTACT_VARIABLES[structure.formulation]
-    first_contact = structure.layout.offsets[3]
+    contact = x[structure.layout.offsets[3]:].reshape(n + 1, slots, per_slot)
     for k in range(n + 1):
-        for j, span in enumerate(data.local_spans[k]):
-            index = first_contact + per_slot * (slots * k + j)
-            local = span @ x[index:index + per_slot]  # wrench at the surface center
-            rows = data.unit_faces[k][:, 6 * j:6 * j + 6]
-            margins[k] = min(margins[k], -np.max(rows @ local))
+        count = len(data.local_spans[k])
+        if count:
+            # Each active contact's wrench at its center, then its unit face rows on it.
+            local = np.einsum('jab,jb->ja', np.asarray(data.local_spans[k]), contact[k, :count])
+            rows = data.unit_faces[k][:, :6 * count].reshape(-1, count, 6)
+            margins[k] = -np.max(np.einsum('rja,ja->jr', rows, local))
     return margins
 
 
