@@ -26,6 +26,7 @@ planner_node:
     mu_strategy: monotone           # monotone | adaptive
     mu_init: 1.0e-2                 # initial barrier parameter (IPOPT's default: 0.1)
     min_refinement_steps: 0         # IPOPT refines only when a solve's residual asks for it
+    alpha_for_y: full               # multiplier step size (IPOPT's default: primal)
     mumps_pivot_order: 0            # 0 AMD (fastest here), 6 QAMD, 7 automatic
     mumps_scaling: 0                # 0 none (the problem is scaled), 77 automatic
     mumps_permuting_scaling: 0      # 0 none (1.1-1.8x faster here), 7 automatic

@@ -200,6 +200,7 @@ def compute_ipopt_options(settings: PlannerSettings) -> Dict:
         'max_wall_time': settings.max_wall_time, 'linear_solver': settings.linear_solver,
         'mu_strategy': settings.mu_strategy, 'mu_init': settings.mu_init,
         'min_refinement_steps': settings.min_refinement_steps,
+        'alpha_for_y': settings.alpha_for_y,
     }
     if settings.linear_solver == 'mumps':
         options.update(mumps_pivot_order=settings.mumps_pivot_order,

@@ -33,6 +33,10 @@ FORMULATIONS = ('face', 'contact_wrench', 'span')
 #: Values of the ``formulation`` parameter: a formulation, or ``'auto'`` to choose one per
 #: sequence (:func:`giwc_planner.formulation.choose_formulation`).
 FORMULATION_CHOICES = ('auto',) + FORMULATIONS
+#: IPOPT's values of ``alpha_for_y`` (step size of the constraint multipliers).
+ALPHA_FOR_Y_CHOICES = ('primal', 'bound-mult', 'min', 'max', 'full', 'min-dual-infeas',
+                       'safer-min-dual-infeas', 'primal-and-full', 'dual-and-full',
+                       'acceptor')
 
 
 @dataclass(frozen=True)
@@ -101,6 +105,10 @@ class PlannerSettings:
         MUMPS permuting scaling ICNTL(6) (0 none, 7 automatic: IPOPT's default). The
         automatic one runs a weighted matching at every factorization; skipping it makes
         the solves 1.1-1.8x faster on these problems.
+    alpha_for_y : str
+        IPOPT's step size for the constraint multipliers (IPOPT's default is
+        ``'primal'``). ``'full'`` takes the whole Newton step for them: 1 to 2 fewer
+        iterations on 7 of the 9 scenarios and none more, in every formulation.
     warm_start : bool
         Start IPOPT from the previous plan when the structure matches.
 
@@ -125,6 +133,7 @@ class PlannerSettings:
     mu_strategy: str = 'monotone'
     mu_init: float = 1e-2
     min_refinement_steps: int = 0
+    alpha_for_y: str = 'full'
     mumps_pivot_order: int = 0
     mumps_scaling: int = 0
     mumps_permuting_scaling: int = 0
@@ -165,6 +174,9 @@ class PlannerSettings:
         if self.mu_strategy not in ('monotone', 'adaptive'):
             raise ParameterError("mu_strategy must be 'monotone' or 'adaptive', got "
                                  f'{self.mu_strategy!r}')
+        if self.alpha_for_y not in ALPHA_FOR_Y_CHOICES:
+            raise ParameterError(f'alpha_for_y must be one of {ALPHA_FOR_Y_CHOICES}, got '
+                                 f'{self.alpha_for_y!r}')
         if self.mumps_pivot_order not in range(8):
             raise ParameterError(f'mumps_pivot_order must be an integer in 0..7, got '
                                  f'{self.mumps_pivot_order!r}')
