@@ -165,9 +165,12 @@ def _blocks_parameter(name: str, block_rows: np.ndarray, num_row_blocks: int, ro
     offsets = np.concatenate([[0], np.cumsum(per_column)])[:-1]
     within = np.arange(int(per_column.sum())) - np.repeat(offsets, per_column)
     row_index = np.repeat(first_row, per_column) + within
-    col_index = np.repeat(column, per_column)
-    sparsity = ca.Sparsity.triplet(int(starts[-1]), num_col_blocks * cols,
-                                   row_index.tolist(), col_index.tolist())
+    # Compressed columns directly: the nonzeros above are already in CasADi's order.
+    column_heights = np.zeros(num_col_blocks * cols, dtype=int)
+    column_heights[column] = per_column
+    column_starts = np.concatenate([[0], np.cumsum(column_heights)])
+    sparsity = ca.Sparsity(int(starts[-1]), num_col_blocks * cols, column_starts.tolist(),
+                           row_index.tolist())
     values = ca.MX.sym(name, sparsity.nnz())
     return ca.MX(sparsity, values), values
 
