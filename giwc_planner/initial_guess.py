@@ -295,7 +295,7 @@ def compute_initial_guess(structure: OcpStructure, schedule: StanceSchedule,
 
 
 def fill_contact_guess(x0: np.ndarray, structure: OcpStructure, schedule: StanceSchedule,
-                       blocks: np.ndarray, forces: np.ndarray):
+                       blocks: np.ndarray, forces: np.ndarray, upper: np.ndarray):
     """
     Fill the contact variables of the initial guess so each step's balance nearly holds.
 
@@ -313,6 +313,9 @@ def fill_contact_guess(x0: np.ndarray, structure: OcpStructure, schedule: Stance
         Shape (6, per_slot slots (N + 1)), the contact-variable-to-wrench maps.
     forces : np.ndarray
         Shape (N + 1, 3), ``(g - u) / |g|`` of the guess.
+    upper : np.ndarray
+        Upper bounds of the decision vector: generator weights fixed at 0 (pruned, see
+        :mod:`giwc_planner.span_pruning`) are left out of the fit.
 
     """
     n = schedule.num_steps
@@ -328,8 +331,9 @@ def fill_contact_guess(x0: np.ndarray, structure: OcpStructure, schedule: Stance
         begin = per_slot * slots * k
         matrix = blocks[:, begin:begin + per_slot * count]
         wrench = np.concatenate([forces[k], torques[k]])
+        index = first_contact + begin + np.arange(per_slot * count)
         if structure.formulation == 'span':
-            values, _ = nnls(matrix, -wrench)
+            usable = upper[index] > 0.0
+            x0[index[usable]], _ = nnls(matrix[:, usable], -wrench)
         else:
-            values = np.linalg.lstsq(matrix, -wrench, rcond=None)[0]
-        x0[first_contact + begin:first_contact + begin + per_slot * count] = values
+            x0[index] = np.linalg.lstsq(matrix, -wrench, rcond=None)[0]

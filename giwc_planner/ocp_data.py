@@ -26,9 +26,11 @@ from typing import List, Optional
 import numpy as np
 
 from .initial_guess import compute_initial_guess, fill_contact_guess
-from .ocp import active_slots, CONTACT_VARIABLES, OcpStructure, SURFACE_ROWS
+from .ocp import (active_slots, CONTACT_VARIABLES, OcpStructure, SURFACE_GENERATORS,
+                  SURFACE_ROWS)
 from .schedule import ContactSequence, stance_surfaces, StanceSchedule
 from .settings import PlannerSettings
+from .span_pruning import compute_redundant_generators
 from .wrench_cone import compute_surface_face, compute_surface_span, compute_surface_to_world
 
 
@@ -165,7 +167,7 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
     x0, forces = compute_initial_guess(structure, schedule, settings, start, start_velocity,
                                        np.asarray(sequence.goal), floors)
     if structure.formulation != 'face':
-        fill_contact_guess(x0, structure, schedule, blocks, forces)
+        fill_contact_guess(x0, structure, schedule, blocks, forces, ubx)
     return OcpData(p=np.concatenate([np.ravel(v) for v in parameters]), lbx=lbx, ubx=ubx,
                    lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), x0=x0, floors=floors,
                    unit_faces=unit_faces, local_spans=local_spans)
@@ -207,6 +209,8 @@ def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
             spans.append(span)
         unit_faces.append(faces[:, 6 * slots * k:6 * slots * (k + 1)])
         local_spans.append(spans)
+    if structure.formulation == 'span':
+        _fix_redundant_generators(structure, schedule, blocks, lbx, ubx)
     parameters.append(blocks.ravel(order='F'))
     lbg.append(np.zeros(6 * (n + 1)))
     ubg.append(np.zeros(6 * (n + 1)))
@@ -218,3 +222,25 @@ def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
         lbg.append(np.full(rows, -np.inf))
         ubg.append(np.zeros(rows))
     return blocks
+
+
+def _fix_redundant_generators(structure: OcpStructure, schedule: StanceSchedule,
+                              blocks: np.ndarray, lbx: np.ndarray, ubx: np.ndarray):
+    """
+    Fix at zero the weights of generators that are combinations of their stance's others.
+
+    The cone of every stance is unchanged (:mod:`giwc_planner.span_pruning`); IPOPT drops
+    fixed variables, so the problem it solves is smaller (box: 140 of 240 generators).
+    """
+    slots = structure.width
+    per_step = SURFACE_GENERATORS * slots
+    first_contact = structure.layout.offsets[3]
+    first_steps = [int(np.argmax(schedule.stance_of_step == s))
+                   for s in range(len(schedule.stances))]
+    counts = [min(len(stance), slots) for stance in schedule.stances]
+    spans = [blocks[:, per_step * k:per_step * k + SURFACE_GENERATORS * count]
+             for k, count in zip(first_steps, counts)]
+    redundant = compute_redundant_generators(spans)
+    for k, stance_index in enumerate(schedule.stance_of_step):
+        index = first_contact + per_step * k + np.flatnonzero(redundant[stance_index])
+        lbx[index] = ubx[index] = 0.0
