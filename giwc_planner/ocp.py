@@ -52,8 +52,9 @@ import casadi as ca
 import numpy as np
 
 from .exceptions import OcpFailed
-from .ocp_derivatives import (compute_dynamics_jacobian, compute_lagrangian_hessian,
-                              compute_wrench_jacobian, DecisionLayout, pad_columns)
+from .ocp_derivatives import (add_blocks, add_dynamics_jacobian, add_wrench_jacobian,
+                              compute_lagrangian_hessian, compute_wrench_jacobian,
+                              DecisionLayout, SparseAssembly)
 from .settings import PlannerSettings
 
 #: Rows of the closed-form face form of one rectangle.
@@ -143,13 +144,14 @@ def _blocks_parameter(name: str, block_rows: np.ndarray, num_row_blocks: int, ro
                       cols: int, block_cols: Optional[np.ndarray] = None,
                       num_col_blocks: Optional[int] = None):
     """
-    Return a sparse MX of dense blocks and the symbol of its nonzeros.
+    Return a sparse MX of dense blocks, the symbol of its nonzeros and their positions.
 
     Block ``b`` (``rows[b] x cols``, or ``rows x cols`` for an int) sits in block row
     ``block_rows[b]`` and block column ``block_cols[b]`` (default ``b``; increasing); block
     rows are stacked in order. In CasADi's column-major nonzero order every column belongs
     to one block, so the nonzeros are block by block, each block column-major
-    (``np.ravel(order='F')``).
+    (``np.ravel(order='F')``). Returns ``(matrix, values, rows, cols)``, the last two the
+    row and column of each nonzero in that order.
     """
     block_rows = np.asarray(block_rows, dtype=int)
     block_cols = np.arange(len(block_rows)) if block_cols is None \
@@ -172,7 +174,7 @@ def _blocks_parameter(name: str, block_rows: np.ndarray, num_row_blocks: int, ro
     sparsity = ca.Sparsity(int(starts[-1]), num_col_blocks * cols, column_starts.tolist(),
                            row_index.tolist())
     values = ca.MX.sym(name, sparsity.nnz())
-    return ca.MX(sparsity, values), values
+    return ca.MX(sparsity, values), values, row_index, np.repeat(column, per_column)
 
 
 def active_slots(slot_counts: Tuple[int, ...], slots: int) -> np.ndarray:
@@ -183,7 +185,7 @@ def active_slots(slot_counts: Tuple[int, ...], slots: int) -> np.ndarray:
 
 def _block_diagonal_parameter(name: str, blocks: int, rows, cols: int):
     """Return a block-diagonal MX of dense ``rows x cols`` blocks (rows: int or per block)."""
-    return _blocks_parameter(name, np.arange(blocks), blocks, rows, cols)
+    return _blocks_parameter(name, np.arange(blocks), blocks, rows, cols)[:2]
 
 
 def _block_parameter(name: str, steps: int, slots: int, cols: int):
@@ -289,45 +291,58 @@ class OcpStructure:
         forces = ca.repmat(gravity_unit, 1, n + 1) - ca.horzcat(
             accelerations * inverse_gravity, ca.MX.zeros(3, 1))
         wrenches = ca.vec(ca.vertcat(forces, ca.cross(positions, forces)))  # (6 (N + 1),)
-        # The Jacobian, block by block in the same order, written out (ocp_derivatives):
-        # building it is much cheaper than differentiating the graph.
-        dynamics_constant, dynamics_slope = compute_dynamics_jacobian(layout)
-        wrench_jacobian = compute_wrench_jacobian(layout, positions, forces, inverse_gravity,
-                                                  dt)
-        jacobian = [ca.MX(dynamics_constant) + dt * ca.MX(dynamics_slope)]
+        # The Jacobian, written out (ocp_derivatives): every nonzero is a weighted entry of
+        # a few vectors (forces, scaled positions, parameters), so the whole matrix is one
+        # sparse product, much cheaper to build and evaluate than differentiating the graph.
+        assembly = SparseAssembly()  # all rows but face and velocity-axis rows
+        add_dynamics_jacobian(assembly, layout, dt)
+        balance_row = layout.num_dynamics_rows
         steps = np.arange(n + 1)
         # Constraint families with the step of each of their rows.
         self.families = [('dynamics', np.tile(np.repeat(steps[:-1], 3),
                                               layout.num_dynamics_rows // (3 * n)))]
         # Rows that see w_k through a matrix (face), not directly (balance rows); see below.
         wrench_rows = None
+        face_jacobian = None
         if formulation == 'face':
             faces, values = _block_diagonal_parameter('U', n + 1, np.array(self.face_rows), 6)
             parameters.append(values)
             constraints.append(ca.mtimes(faces, wrenches))
-            jacobian.append(ca.mtimes(faces, wrench_jacobian))
+            face_jacobian = ca.mtimes(faces, compute_wrench_jacobian(
+                layout, positions, forces, inverse_gravity, dt))
             wrench_rows = faces
             self.families.append(('giwc', np.repeat(steps, self.face_rows)))
         elif formulation == 'span':
-            spans, span_values = _block_parameter('V', n + 1, slots, per_slot)
+            spans, span_values, rows, cols = _block_parameter('V', n + 1, slots, per_slot)
             parameters.append(span_values)
             constraints.append(wrenches + ca.mtimes(spans, parts[3]))
-            jacobian.append(wrench_jacobian + pad_columns(spans, contact_start, layout.size))
+            add_wrench_jacobian(assembly, layout, positions, forces, inverse_gravity, dt,
+                                balance_row)
+            add_blocks(assembly, rows, cols, span_values, balance_row, contact_start)
             self.families.append(('balance', np.repeat(steps, 6)))
         else:
-            maps, map_values = _block_parameter('A', n + 1, slots, 6)
+            maps, map_values, rows, cols = _block_parameter('A', n + 1, slots, 6)
             # Cone rows only for the slots in contact (a fixed-at-zero slot's rows would
             # still cost IPOPT): block b is active pair b, in step-then-slot order.
             active = active_slots(self.slot_counts, slots)
-            faces, face_values = _blocks_parameter('U', np.arange(len(active)), len(active),
-                                                   SURFACE_ROWS, 6, active, slots * (n + 1))
+            faces, face_values, face_rows, face_cols = _blocks_parameter(
+                'U', np.arange(len(active)), len(active), SURFACE_ROWS, 6, active,
+                slots * (n + 1))
             parameters += [map_values, face_values]
             contact = parts[3]  # body weights, surface frames, step by step then slot
             constraints += [wrenches + ca.mtimes(maps, contact), ca.mtimes(faces, contact)]
-            jacobian += [wrench_jacobian + pad_columns(maps, contact_start, layout.size),
-                         pad_columns(faces, contact_start, layout.size)]
+            add_wrench_jacobian(assembly, layout, positions, forces, inverse_gravity, dt,
+                                balance_row)
+            add_blocks(assembly, rows, cols, map_values, balance_row, contact_start)
+            add_blocks(assembly, face_rows, face_cols, face_values, balance_row + 6 * (n + 1),
+                       contact_start)
             self.families += [('balance', np.repeat(steps, 6)),
                               ('giwc', np.repeat(active // slots, SURFACE_ROWS))]
+        assembled_rows = sum(block.shape[0] for block in constraints) \
+            - (0 if face_jacobian is None else face_jacobian.shape[0])
+        jacobian = [assembly.build((assembled_rows, layout.size))]
+        if face_jacobian is not None:
+            jacobian.append(face_jacobian)
         if velocity_axis:
             axis_rows = ca.mtimes(axis.T, velocities).T
             constraints.append(axis_rows)
