@@ -240,7 +240,8 @@ def _fix_redundant_generators(structure: OcpStructure, schedule: StanceSchedule,
     counts = [min(len(stance), slots) for stance in schedule.stances]
     spans = [blocks[:, per_step * k:per_step * k + SURFACE_GENERATORS * count]
              for k, count in zip(first_steps, counts)]
-    redundant = compute_redundant_generators(spans)
-    for k, stance_index in enumerate(schedule.stance_of_step):
-        index = first_contact + per_step * k + np.flatnonzero(redundant[stance_index])
-        lbx[index] = ubx[index] = 0.0
+    redundant = np.zeros((len(spans), per_step), dtype=bool)  # per stance, padded
+    for stance_index, mask in enumerate(compute_redundant_generators(spans)):
+        redundant[stance_index, :len(mask)] = mask
+    index = first_contact + np.flatnonzero(redundant[schedule.stance_of_step].ravel())
+    lbx[index] = ubx[index] = 0.0

@@ -157,13 +157,16 @@ def compute_margins(structure: OcpStructure, data: OcpData, solution: Dict[str, 
     slots = structure.width
     per_slot = CONTACT_VARIABLES[structure.formulation]
     contact = x[structure.layout.offsets[3]:].reshape(n + 1, slots, per_slot)
-    for k in range(n + 1):
-        count = len(data.local_spans[k])
-        if count:
-            # Each active contact's wrench at its center, then its unit face rows on it.
-            local = np.einsum('jab,jb->ja', np.asarray(data.local_spans[k]), contact[k, :count])
-            rows = data.unit_faces[k][:, :6 * count].reshape(-1, count, 6)
-            margins[k] = -np.max(np.einsum('rja,ja->jr', rows, local))
+    # Every active (step, contact) pair at once: its wrench at the surface center, then
+    # its unit face rows on it.
+    pairs = [(k, j) for k in range(n + 1) for j in range(len(data.local_spans[k]))]
+    if pairs:
+        steps, slots_used = np.array(pairs).T
+        spans = np.stack([data.local_spans[k][j] for k, j in pairs])  # (P, 6, per_slot)
+        rows = np.stack([data.unit_faces[k][:, 6 * j:6 * j + 6] for k, j in pairs])
+        local = np.einsum('pab,pb->pa', spans, contact[steps, slots_used])
+        pair_margins = -np.max(np.einsum('pra,pa->pr', rows, local), axis=1)
+        np.minimum.at(margins, steps, pair_margins)
     return margins
 
 
