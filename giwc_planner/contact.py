@@ -27,9 +27,10 @@ the inner pyramid ``|f_x|, |f_y| <= mu / sqrt(2) f_n`` that lies inside the Coul
 (model ``'inner'``, conservative).
 """
 
+import copy
 from dataclasses import dataclass
 import math
-from typing import Optional, Sequence
+from typing import List, Optional, Sequence
 
 import numpy as np
 
@@ -292,9 +293,47 @@ class ContactSurface:
             Rounding applied to floats before hashing.
 
         """
-        return (tuple(np.round(center, decimals)), tuple(np.round(rotation, decimals).ravel()),
-                round(self.length, decimals), round(self.width, decimals),
-                round(self.mu, decimals), self.friction_model)
+        return compute_keys_at([self], np.reshape(center, (1, 3)),
+                               np.reshape(rotation, (1, 3, 3)), decimals)[0]
+
+    def moved(self, center: np.ndarray, rotation: np.ndarray) -> 'ContactSurface':
+        """
+        Return this surface at another pose, without validating it again.
+
+        For rigid motions of this (valid) surface: ``center`` finite, shape (3,) [m], and
+        ``rotation`` a product of proper rotations, shape (3, 3). Validation costs more than
+        the move, and canonical stances move every surface of every new stance.
+        """
+        surface = copy.copy(self)
+        for name, value in (('center', center), ('rotation', rotation)):
+            value = np.array(value, dtype=float)
+            value.setflags(write=False)
+            object.__setattr__(surface, name, value)
+        return surface
+
+
+def compute_keys_at(surfaces: Sequence[ContactSurface], centers: np.ndarray,
+                    rotations: np.ndarray, decimals: int = 12) -> List[tuple]:
+    """
+    Return :meth:`ContactSurface.key` of surfaces moved to other poses, without building them.
+
+    Parameters
+    ----------
+    surfaces : sequence of ContactSurface
+        The surfaces (sizes, friction).
+    centers : np.ndarray
+        Shape (k, 3), their new centers [m].
+    rotations : np.ndarray
+        Shape (k, 3, 3), their new rotations.
+    decimals : int
+        Rounding applied to floats before hashing.
+
+    """
+    rounded_centers = np.round(centers, decimals).tolist()
+    rounded_rotations = np.round(np.reshape(rotations, (-1, 9)), decimals).tolist()
+    return [(tuple(center), tuple(rotation), round(s.length, decimals),
+             round(s.width, decimals), round(s.mu, decimals), s.friction_model)
+            for s, center, rotation in zip(surfaces, rounded_centers, rounded_rotations)]
 
 
 def make_surface(center: Sequence[float], rpy: Sequence[float] = (0.0, 0.0, 0.0),

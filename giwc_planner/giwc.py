@@ -26,9 +26,11 @@ How the face form is obtained, recorded in :attr:`Giwc.method`:
 
 - ``'closed_form'``: one surface; the closed-form rectangle rows mapped to the world, exact.
 - ``'full_space'``: the generators positively span all of R^6 (force closure, e.g. hands
-  squeezing facing walls), so the cone has no face. Shown without double description:
-  every ``+-e_i`` is a nonnegative combination of the generators (NNLS residual below
-  :data:`FULL_SPACE_TOLERANCE`).
+  squeezing facing walls), so the cone has no face. Shown without double description: a
+  strictly positive combination of the generators is (nearly) zero and they have rank 6,
+  which bounds the distance of every unit vector to the cone below
+  :data:`FULL_SPACE_TOLERANCE` (one NNLS and one SVD); else every ``+-e_i`` must be a
+  nonnegative combination of the generators (NNLS residual below the same tolerance).
 - ``'float'``: cddlib double description in floating point on a well-conditioned copy of the
   span (wrenches taken about the stance centroid, torques divided by the stance radius,
   generators of unit norm), then **verified both ways**: every generator satisfies every
@@ -85,7 +87,8 @@ FLOAT_ROW_ORDERS = (cdd.RowOrderType.MIN_INDEX, cdd.RowOrderType.MAX_INDEX)
 EXACT_ROW_ORDER = cdd.RowOrderType.MIN_INDEX
 #: Largest ``u @ v`` allowed after exact conversion of rounded generators.
 EXACT_FACE_TOLERANCE = 1e-6
-#: Largest NNLS residual of a unit ``+-e_i`` for a stance to be declared force closure.
+#: Largest distance of a unit vector to the cone (bound, or NNLS residual of ``+-e_i``) for
+#: a stance to be declared force closure.
 FULL_SPACE_TOLERANCE = 1e-9
 #: Surfaces whose orientations differ by less than this [rad] may be snapped together.
 SNAP_ANGLE = 5e-3
@@ -316,10 +319,16 @@ def are_forces_pointed(forces: np.ndarray) -> bool:
 
 def _compute_full_space_residual(generators: np.ndarray) -> float:
     """
-    Return the worst NNLS residual of the unit vectors ``+-e_i`` on the generators.
+    Return a bound on the distance of any unit vector to the generators' cone.
 
-    A cheap test runs first: when :func:`are_forces_pointed`, the cone is certainly not
-    R^6 and ``inf`` is returned without NNLS.
+    0 (up to rounding) when the generators positively span R^6. A cheap test runs first:
+    when :func:`are_forces_pointed`, the cone is certainly not R^6 and ``inf`` is returned.
+    Then one NNLS finds ``lambda = 1 + mu``, ``mu >= 0``, with ``r = |V lambda|`` least; with
+    ``s`` the smallest singular value of ``V``, any unit ``e = V alpha`` (``|alpha| <= 1 /
+    s``) equals ``V (alpha + t lambda) - t V lambda`` with ``alpha + t lambda >= 0`` for
+    ``t = max_i(-alpha_i) <= 1 / s`` (as ``lambda >= 1``), so its distance to the cone is at
+    most ``r / s``. If that bound is not small, the 12 unit vectors ``+-e_i`` are tested
+    one by one (their worst NNLS residual is returned).
 
     Parameters
     ----------
@@ -334,6 +343,12 @@ def _compute_full_space_residual(generators: np.ndarray) -> float:
     """
     if are_forces_pointed(generators[:3]):
         return float('inf')
+    smallest = float(np.linalg.svd(generators, compute_uv=False)[-1])
+    if smallest > 0.0:
+        _, null_residual = nnls(generators, -generators.sum(axis=1))
+        bound = float(null_residual) / smallest
+        if bound <= FULL_SPACE_TOLERANCE:
+            return bound
     worst = 0.0
     for axis in np.vstack([np.eye(6), -np.eye(6)]):
         _, residual = nnls(generators, axis)

@@ -23,13 +23,12 @@ generators.
 """
 
 from collections import OrderedDict
-from dataclasses import replace
 import time
 from typing import Dict, Sequence, Tuple
 
 import numpy as np
 
-from .contact import ContactSurface
+from .contact import compute_keys_at, ContactSurface
 from .double_description import normalize_rows
 from .exceptions import ConeError
 from .giwc import (compute_face_residual, compute_giwc, compute_stance_span,
@@ -60,18 +59,20 @@ def compute_canonical_stance(surfaces: Sequence[ContactSurface],
 
     """
     best = None
-    for reference in surfaces:
-        rotation_t = reference.rotation.T
+    centers = np.array([s.center for s in surfaces])  # (k, 3) [m], world
+    rotations = np.array([s.rotation for s in surfaces])  # (k, 3, 3), surface to world
+    for index, reference in enumerate(surfaces):
+        # Every surface in this reference's frame at once: R_r^T (c - c_r), R_r^T R.
+        local_centers = (centers - centers[index]) @ rotations[index]
+        local_rotations = np.einsum('ji,kjl->kil', rotations[index], rotations)
         # Keys first (cheap, no validation); surfaces are built for the winner only.
-        poses = [(rotation_t @ (s.center - reference.center), rotation_t @ s.rotation)
-                 for s in surfaces]
-        keyed = sorted((s.key_at(center, rotation, decimals), i)
-                       for i, (s, (center, rotation)) in enumerate(zip(surfaces, poses)))
+        keys = compute_keys_at(surfaces, local_centers, local_rotations, decimals)
+        keyed = sorted((k, i) for i, k in enumerate(keys))
         key = tuple(k for k, _ in keyed)
         if best is None or key < best[0]:
-            best = (key, reference, poses, [i for _, i in keyed])
-    key, reference, poses, order = best
-    local = [replace(surfaces[i], center=poses[i][0], rotation=poses[i][1]) for i in order]
+            best = (key, reference, local_centers, local_rotations, [i for _, i in keyed])
+    key, reference, local_centers, local_rotations, order = best
+    local = [surfaces[i].moved(local_centers[i], local_rotations[i]) for i in order]
     return key, reference, local
 
 
