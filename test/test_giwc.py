@@ -556,3 +556,23 @@ def test_empty_stance_and_bad_arithmetic_raise():
         compute_giwc([])
     with pytest.raises(ConeError):
         compute_giwc(STANCES['flat_double'](), 'double')
+
+
+def test_full_space_bound_holds_for_every_direction():
+    """The force-closure bound r / s is at least the NNLS distance of any unit wrench."""
+    from giwc_planner.giwc import _compute_conditioned_span, _compute_full_space_residual
+    stance = STANCES['feet_hands_opposite_walls']()
+    generators = _compute_conditioned_span(stance)[0]
+    bound = _compute_full_space_residual(generators)
+    assert bound <= 1e-9
+    rng = np.random.default_rng(3)
+    for direction in rng.normal(size=(50, 6)):
+        _, residual = nnls(generators, direction / np.linalg.norm(direction))
+        assert residual <= bound + 1e-12
+    # Without the hands the cone is pointed (the forces' sum sees every force ahead):
+    # not force closure, whatever the bound path.
+    feet = _compute_conditioned_span(stance[:2])[0]
+    assert _compute_full_space_residual(feet) > 1e-9
+    # Rank 5 (a torque direction missing): the bound is not used, the fallback says no.
+    assert _compute_full_space_residual(np.hstack([np.eye(6)[:, :5], -np.eye(6)[:, :5]])) \
+        > 1e-9
