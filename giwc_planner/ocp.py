@@ -52,7 +52,7 @@ import casadi as ca
 import numpy as np
 
 from .exceptions import OcpFailed
-from .ocp_derivatives import (add_blocks, add_dynamics_jacobian, add_wrench_jacobian,
+from .ocp_derivatives import (add_dynamics_jacobian, add_wrench_jacobian,
                               compute_lagrangian_hessian, compute_wrench_jacobian,
                               DecisionLayout, SparseAssembly)
 from .settings import PlannerSettings
@@ -291,10 +291,12 @@ class OcpStructure:
         forces = ca.repmat(gravity_unit, 1, n + 1) - ca.horzcat(
             accelerations * inverse_gravity, ca.MX.zeros(3, 1))
         wrenches = ca.vec(ca.vertcat(forces, ca.cross(positions, forces)))  # (6 (N + 1),)
-        # The Jacobian, written out (ocp_derivatives): every nonzero is a weighted entry of
-        # a few vectors (forces, scaled positions, parameters), so the whole matrix is one
-        # sparse product, much cheaper to build and evaluate than differentiating the graph.
-        assembly = SparseAssembly()  # all rows but face and velocity-axis rows
+        # The Jacobian, written out (ocp_derivatives). In the state columns every nonzero is
+        # a weighted entry of a few vectors (1, dt, forces, scaled positions): one gather,
+        # much cheaper to build and evaluate than differentiating the graph. The contact
+        # columns are the parameter matrices themselves (V, or A over U).
+        assembly = SparseAssembly()  # state columns of all rows but face and axis rows
+        contact_blocks = []
         add_dynamics_jacobian(assembly, layout, dt)
         balance_row = layout.num_dynamics_rows
         steps = np.arange(n + 1)
@@ -318,14 +320,14 @@ class OcpStructure:
             constraints.append(wrenches + ca.mtimes(spans, parts[3]))
             add_wrench_jacobian(assembly, layout, positions, forces, inverse_gravity, dt,
                                 balance_row)
-            add_blocks(assembly, rows, cols, span_values, balance_row, contact_start)
+            contact_blocks = [spans]
             self.families.append(('balance', np.repeat(steps, 6)))
         else:
-            maps, map_values, rows, cols = _block_parameter('A', n + 1, slots, 6)
+            maps, map_values, _, _ = _block_parameter('A', n + 1, slots, 6)
             # Cone rows only for the slots in contact (a fixed-at-zero slot's rows would
             # still cost IPOPT): block b is active pair b, in step-then-slot order.
             active = active_slots(self.slot_counts, slots)
-            faces, face_values, face_rows, face_cols = _blocks_parameter(
+            faces, face_values, _, _ = _blocks_parameter(
                 'U', np.arange(len(active)), len(active), SURFACE_ROWS, 6, active,
                 slots * (n + 1))
             parameters += [map_values, face_values]
@@ -333,16 +335,17 @@ class OcpStructure:
             constraints += [wrenches + ca.mtimes(maps, contact), ca.mtimes(faces, contact)]
             add_wrench_jacobian(assembly, layout, positions, forces, inverse_gravity, dt,
                                 balance_row)
-            add_blocks(assembly, rows, cols, map_values, balance_row, contact_start)
-            add_blocks(assembly, face_rows, face_cols, face_values, balance_row + 6 * (n + 1),
-                       contact_start)
+            contact_blocks = [maps, faces]
             self.families += [('balance', np.repeat(steps, 6)),
                               ('giwc', np.repeat(active // slots, SURFACE_ROWS))]
         assembled_rows = sum(block.shape[0] for block in constraints) \
             - (0 if face_jacobian is None else face_jacobian.shape[0])
-        jacobian = [assembly.build((assembled_rows, layout.size))]
+        jacobian = [assembly.build((assembled_rows, contact_start))]
+        if contact_blocks:
+            jacobian[0] = ca.horzcat(jacobian[0], ca.vertcat(
+                ca.MX(layout.num_dynamics_rows, layout.size - contact_start), *contact_blocks))
         if face_jacobian is not None:
-            jacobian.append(face_jacobian)
+            jacobian.append(face_jacobian)  # face has no contact columns
         if velocity_axis:
             axis_rows = ca.mtimes(axis.T, velocities).T
             constraints.append(axis_rows)

@@ -19,15 +19,16 @@ The constraints of :class:`giwc_planner.ocp.OcpStructure` are linear in the deci
 vector except through the gravito-inertial wrench of each step,
 ``w_k = (f_k, p_k x f_k)`` with ``f_k = g_hat - u_k / |g|`` (body weights), and every
 constraint depends on ``w_k`` linearly: ``U w_k`` (face), ``w_k + V lambda_k`` (span),
-``w_k + A c_k`` (contact wrench). So every nonzero of the Jacobian is a signed entry of
-a few vectors (1 and ``dt`` for the Euler rows, ``f_k`` and ``p_k / |g|`` for ``dw/dx``,
-the parameters ``V``, ``A``, ``U``), and the Hessian of the Lagrangian is the cost's part
-plus 3x3 cross-product blocks, weighted by the multipliers seen by the torque part of
-``w_k``. :class:`SparseAssembly` turns such index patterns into one node each. That costs
-far less than CasADi's algorithmic differentiation of the sparse MX graph (about 10 ms of
-a 20 ms problem build), and evaluates in one pass (``face`` multiplies ``U`` with
-``dw/dx``, bilinear in parameters and states); ``test/test_ocp_derivatives.py`` checks
-them against CasADi's own.
+``w_k + A c_k`` (contact wrench). So in the state columns every nonzero of the Jacobian
+is a signed entry of a few vectors (1 and ``dt`` for the Euler rows, ``f_k`` and
+``p_k / |g|`` for ``dw/dx``); the contact columns are the parameter matrices ``V``, or
+``A`` over ``U``. The Hessian of the Lagrangian is the cost's part plus 3x3 cross-product
+blocks, weighted by the multipliers seen by the torque part of ``w_k``.
+:class:`SparseAssembly` turns such index patterns into one node each. That costs far less
+than CasADi's algorithmic differentiation of the sparse MX graph (about 10 ms of a 20 ms
+problem build), and evaluates in one pass (``face`` multiplies ``U`` with ``dw/dx``,
+bilinear in parameters and states); ``test/test_ocp_derivatives.py`` checks them against
+CasADi's own.
 
 The acceleration ``u_k`` is either a variable with its own Euler rows (``explicit``) or
 substituted, ``u_k = (v_{k+1} - v_k) / dt``. Substitution removes 6 rows and columns per
@@ -202,14 +203,6 @@ def add_dynamics_jacobian(assembly: SparseAssembly, layout: DecisionLayout, dt: 
         assembly.add(first_row + index, state + index + 3, 'one')
         assembly.add(first_row + index, state + index, 'one', weights=-1.0)
         assembly.add(first_row + index, derivative + index, 'dt', weights=-1.0)
-
-
-def add_blocks(assembly: SparseAssembly, rows: np.ndarray, cols: np.ndarray, values: ca.MX,
-               first_row: int, first_col: int):
-    """Add a parameter matrix's nonzeros ``values`` at ``(first_row + rows, first_col + cols)``."""
-    name = values.name()
-    assembly.add_source(name, values)
-    assembly.add(first_row + rows, first_col + cols, name, np.arange(len(rows)))
 
 
 #: Entries of the cross-product matrix ``[a]x`` (``[a]x b = a x b``): (row, column, index
