@@ -144,15 +144,15 @@ def solve_bounded_least_squares(rows: np.ndarray, target: np.ndarray, lower: np.
     A primal active-set method (Nocedal and Wright, Numerical Optimization, section 16.5)
     on ``Q = A^T A``, ``q = A^T b``. If the unconstrained minimum is within the bounds (up
     to :data:`FEASIBILITY_TOLERANCE`), it is the answer. Otherwise the method starts from
-    the middle of the bounds (or the unconstrained minimum clipped into a one-sided
-    bound) with no bound active; starting from the
-    clipped minimum with the clipped entries active takes 2 to 6 times more iterations
-    on the scenarios' height bands. Each iteration solves the free rows of
-    ``Q z = q`` with the active entries at their bounds and steps toward that point up to
-    the first bound in the way, which becomes active; at the point itself, it releases
-    every active bound whose multiplier has the wrong sign (the gradient ``Q z - q``
-    pulling the variable into the box). When there is none, the point is a KKT point,
-    hence the minimum (``Q`` is positive definite). Every iterate is within the bounds.
+    the middle of the bounds (or the unconstrained minimum clipped into a one-sided bound)
+    with no bound active: starting from the clipped minimum with the clipped entries
+    active takes 2 to 6 times more iterations on the scenarios' height bands. Each
+    iteration solves the free rows of ``Q z = q`` with the active entries at their bounds
+    and steps toward that point up to the first bound in the way, which becomes active;
+    at the point itself, it releases every active bound whose multiplier has the wrong
+    sign (the gradient ``Q z - q`` pulling the variable into the box). When there is none,
+    the point is a KKT point, hence the minimum (``Q`` is positive definite). Every
+    iterate is within the bounds.
 
     Parameters
     ----------

@@ -60,7 +60,6 @@ def _hull_vertices(points: np.ndarray, present: np.ndarray) -> np.ndarray:
         Shape (g, k), bool; of equal points only the first can be a vertex.
 
     """
-    groups, size = present.shape
     scale = np.maximum(np.abs(np.where(present[..., None], points, 0.0)).max(axis=(1, 2)), 1.0)
     offsets = points[:, None, :, :] - points[:, :, None, :]  # [g, i, j] = point j - point i
     pairs = present[:, :, None] & present[:, None, :]
