@@ -25,11 +25,11 @@ planner_node:
     linear_solver: mumps
     mu_strategy: monotone           # monotone | adaptive
     mu_init: 1.0e-2                 # initial barrier parameter (IPOPT's default: 0.1)
-    min_refinement_steps: 0         # IPOPT refines only when a solve's residual asks for it
+    min_refinement_steps: 0         # refine only when a residual asks (IPOPT's default: 1)
     alpha_for_y: full               # multiplier step size (IPOPT's default: primal)
-    mumps_pivot_order: 0            # 0 AMD (fastest here), 6 QAMD, 7 automatic
-    mumps_scaling: 0                # 0 none (the problem is scaled), 77 automatic
-    mumps_permuting_scaling: 0      # 0 none (1.1-1.8x faster here), 7 automatic
+    mumps_pivot_order: 0            # 0 AMD (fastest here), 6 QAMD, 7 automatic (default)
+    mumps_scaling: 0                # 0 none (the problem is scaled), 77 automatic (default)
+    mumps_permuting_scaling: 0      # 0 none (1.1-1.8x faster here), 7 automatic (default)
     warm_start: true
     # Node only
     frame_id: world                 # planning frame: incoming PoseArrays must use it
