@@ -54,7 +54,7 @@ setup(
             'giwc-plan = giwc_planner.cli:main',
             'giwc-publish = giwc_planner.publish:main',
             'giwc-bench = giwc_planner.benchmark:main',
-            'giwc-bag-repair = giwc_planner.recording:repair_main',
+            'giwc-bag-repair = giwc_planner.bag_repair:repair_main',
         ],
     },
 )

@@ -27,8 +27,9 @@ from typing import Optional
 
 from rclpy.serialization import serialize_message
 
+from .bag_metadata import latched_qos_yaml, reliable_qos_yaml
 from .plan_messages import TOPICS
-from .recording import BagRecorder, latched_qos_yaml, reliable_qos_yaml
+from .recording import BagRecorder
 
 #: QoS kind of :data:`TOPICS` -> offered_qos_profiles YAML written in the bag.
 QOS_YAML = {'latched': latched_qos_yaml(1), 'reliable': reliable_qos_yaml(10)}

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Tests of giwc_planner.recording: rosbag2-compatible MCAP bags and their repair."""
+"""Tests of giwc_planner.recording, bag_metadata and bag_repair (rosbag2 MCAP bags)."""
 
 import errno
 import os
@@ -21,7 +21,7 @@ import shutil
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Pose, PoseArray, PoseStamped
-from giwc_planner import recording, ros_interfaces
+from giwc_planner import bag_metadata, bag_repair, recording, ros_interfaces
 from giwc_planner.exceptions import GiwcPlannerError, RecordingError
 from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
@@ -37,10 +37,10 @@ T0 = 1_700_000_000_000_000_000
 STEP = 10_000_000
 
 TOPICS = {
-    '/giwc/contacts': ('geometry_msgs/msg/PoseArray', recording.LATCHED_QOS),
-    '/giwc/path': ('nav_msgs/msg/Path', recording.DEFAULT_QOS),
-    '/diagnostics': ('diagnostic_msgs/msg/DiagnosticArray', recording.DEFAULT_QOS),
-    '/giwc/wrench': ('std_msgs/msg/Float64MultiArray', recording.BEST_EFFORT_QOS),
+    '/giwc/contacts': ('geometry_msgs/msg/PoseArray', bag_metadata.LATCHED_QOS),
+    '/giwc/path': ('nav_msgs/msg/Path', bag_metadata.DEFAULT_QOS),
+    '/diagnostics': ('diagnostic_msgs/msg/DiagnosticArray', bag_metadata.DEFAULT_QOS),
+    '/giwc/wrench': ('std_msgs/msg/Float64MultiArray', bag_metadata.BEST_EFFORT_QOS),
 }
 
 
@@ -255,16 +255,16 @@ def test_msg_dependencies_parses_field_forms():
 
 def test_qos_yaml_has_rosbag2_fields():
     """The QoS helpers emit the nine rosbag2 keys with the requested policies."""
-    (profile,) = yaml.safe_load(recording.latched_qos_yaml())
+    (profile,) = yaml.safe_load(bag_metadata.latched_qos_yaml())
     assert list(profile) == ['history', 'depth', 'reliability', 'durability', 'deadline',
                              'lifespan', 'liveliness', 'liveliness_lease_duration',
                              'avoid_ros_namespace_conventions']
     assert (profile['reliability'], profile['durability'], profile['depth']) == (
         'reliable', 'transient_local', 1)
-    (profile,) = yaml.safe_load(recording.best_effort_qos_yaml())
+    (profile,) = yaml.safe_load(bag_metadata.best_effort_qos_yaml())
     assert (profile['reliability'], profile['history'], profile['depth']) == (
         'best_effort', 'keep_last', 10)
-    assert profile['deadline'] == recording.INFINITE_DURATION
+    assert profile['deadline'] == bag_metadata.INFINITE_DURATION
 
 
 def expected_after_cut(finished_mcap, cut):
@@ -290,7 +290,7 @@ def test_truncated_bag_is_repaired(tmp_path):
     assert complete == 3
     broken = tmp_path / 'broken.mcap'
     broken.write_bytes(data[:cut])
-    count = recording.repair_bag(str(broken), str(tmp_path / 'fixed'))
+    count = bag_repair.repair_bag(str(broken), str(tmp_path / 'fixed'))
     assert count == len(expected)
     fixed_dir = tmp_path / 'fixed'
     assert [m.log_time_ns for m in read_ros2_messages(str(fixed_dir / 'fixed_0.mcap'))] == \
@@ -309,7 +309,7 @@ def test_unclosed_recording_is_repaired(tmp_path):
     shutil.copytree(recorder.path, snapshot)
     recorder.close()
     assert not (snapshot / 'metadata.yaml').exists()
-    count = recording.repair_bag(str(snapshot), str(tmp_path / 'repaired'))
+    count = bag_repair.repair_bag(str(snapshot), str(tmp_path / 'repaired'))
     assert 0 < count < 120
     times = [m[2] for m in rosbags_messages(tmp_path / 'repaired')]
     assert times == [t for _, _, t in message_plan(120)][:count]
@@ -318,13 +318,13 @@ def test_unclosed_recording_is_repaired(tmp_path):
 def test_repair_main_reports_and_fails_cleanly(tmp_path, capsys):
     """The CLI prints a one-line summary, and exits 1 with a message on unreadable input."""
     bag = record(tmp_path / 'ok', 8)
-    assert recording.repair_main([bag.path, str(tmp_path / 'copy')]) == 0
+    assert bag_repair.repair_main([bag.path, str(tmp_path / 'copy')]) == 0
     assert 'wrote 8 messages' in capsys.readouterr().out
     junk = tmp_path / 'junk.mcap'
     junk.write_bytes(b'not an mcap file at all')
-    assert recording.repair_main([str(junk), str(tmp_path / 'out')]) == 1
+    assert bag_repair.repair_main([str(junk), str(tmp_path / 'out')]) == 1
     assert 'not an MCAP file' in capsys.readouterr().err
-    assert recording.repair_main([str(tmp_path / 'missing'), str(tmp_path / 'out2')]) == 1
+    assert bag_repair.repair_main([str(tmp_path / 'missing'), str(tmp_path / 'out2')]) == 1
 
 
 def test_unknown_type_raises(tmp_path):

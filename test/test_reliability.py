@@ -25,8 +25,8 @@ import signal
 import subprocess
 import sys
 
+from giwc_planner.bag_repair import repair_bag
 from giwc_planner.messages import encode_sequence_messages
-from giwc_planner.recording import repair_bag
 from giwc_planner.scenarios import load_scenario
 from mcap.reader import make_reader
 from overload import run_overload
@@ -118,7 +118,7 @@ def test_kill9_loses_at_most_the_run_in_progress(node_and_client, tmp_path):
     count = repair_bag(str(cut), str(repaired))
     assert count >= 3  # both input halves and the 'accepted' status were flushed
     assert _readable(bag_mcap_path(repaired)) == count
-    command = subprocess.run([sys.executable, '-m', 'giwc_planner.recording', str(cut),
+    command = subprocess.run([sys.executable, '-m', 'giwc_planner.bag_repair', str(cut),
                               str(tmp_path / 'repaired_cli')], capture_output=True,
                              text=True, timeout=60)
     assert command.returncode == 0, command.stderr
