@@ -89,3 +89,20 @@ def test_seed_cone_matches_the_verified_cone():
                     else np.ones(wrenches.shape[1], dtype=bool)
                 agree = np.mean(ours == theirs)
                 assert agree >= 0.99, (name, stance, agree)
+
+
+def test_latency_mode_runs_the_node(tmp_path, monkeypatch):
+    """--latency-only starts planner_node, answers every message and reports the overhead."""
+    # run_latency picks its own ROS_DOMAIN_ID; monkeypatch restores the environment after.
+    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    monkeypatch.setenv('ROS_DOMAIN_ID', '0')
+    out = tmp_path / 'latency.json'
+    assert benchmark.main(['--latency-only', '--scenarios', 'flat_straight', '--formulations',
+                           'span', '--latency-repeats', '1', '--out', str(out)]) == 0
+    rows = json.loads(out.read_text(encoding='utf-8'))['latency']
+    assert sorted(row['record'] for row in rows) == [False, True]
+    for row in rows:
+        assert row['scenario'] == 'flat_straight' and row['formulation'] == 'span'
+        assert row['ok_runs'] == 1, row.get('errors')
+        assert 0.0 < row['plan_time_s'] < row['latency_s']
+        assert row['overhead_s'] > 0.0 and row['verdict'] in ('PASS', 'MISS')
