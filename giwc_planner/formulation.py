@@ -20,7 +20,7 @@ The three formulations describe the same feasible set; they differ in cost. ``sp
 ``face`` or faster on every walk measured here, so the cone computations ``face`` needs
 first make it the slower one. The exception is force closure (hands squeezing facing
 walls): the GIWC is all of R^6, ``face`` has no row at all for that stance, while
-``span``'s weights are unbounded along the squeeze and IPOPT needs about 6x longer.
+``span``'s weights are unbounded along the squeeze and IPOPT needs about 5x longer.
 ``benchmarks/README.md`` has the measurements.
 """
 
