@@ -153,16 +153,17 @@ def compute_contact_wrench(position: Sequence[float], acceleration: Sequence[flo
     return -np.concatenate([force, np.cross(np.asarray(position, dtype=float), force)])
 
 
-def _residual_scale(wrench: np.ndarray) -> float:
-    return max(float(np.sum(np.abs(wrench))), 1.0)
+def _residual_scale(wrench: np.ndarray, floor: float = 1.0) -> float:
+    return max(float(np.sum(np.abs(wrench))), floor)
 
 
-def _solve_residuals(span: np.ndarray, wrenches: np.ndarray) -> np.ndarray:
+def _solve_residuals(span: np.ndarray, wrenches: np.ndarray, floor: float = 1.0
+                     ) -> np.ndarray:
     num_generators = span.shape[1]
     residuals = np.empty(len(wrenches))
     if num_generators == 0:
         for index, wrench in enumerate(wrenches):
-            residuals[index] = np.sum(np.abs(wrench)) / _residual_scale(wrench)
+            residuals[index] = np.sum(np.abs(wrench)) / _residual_scale(wrench, floor)
         return residuals
     # Variables (lambda (K), u (6), v (6)) >= 0 with span lambda - u + v = w; min sum(u + v).
     a_eq = np.hstack([span, -np.eye(6), np.eye(6)])
@@ -171,7 +172,7 @@ def _solve_residuals(span: np.ndarray, wrenches: np.ndarray) -> np.ndarray:
         result = linprog(cost, A_eq=a_eq, b_eq=wrench, bounds=(0.0, None), method='highs')
         if result.status != 0:
             raise ConeError(f'realizability LP failed: {result.message}')
-        residuals[index] = max(float(result.fun), 0.0) / _residual_scale(wrench)
+        residuals[index] = max(float(result.fun), 0.0) / _residual_scale(wrench, floor)
     return residuals
 
 
@@ -237,6 +238,11 @@ def check_trajectory(sequence: ContactSequence, schedule: StanceSchedule,
     """
     Check that the contact wrench of every step is realizable by its stance.
 
+    Residuals are those of :func:`compute_realizability_residual`, but relative to the
+    larger of ``||w||_1`` and the robot's weight ``m |g|`` (instead of 1 N): a step in
+    flight or near it has a wrench of almost 0, and 1e-6 of 1 N would ask for 1e-9 body
+    weights, below what any solver tolerance delivers; 1e-6 of the weight is 0.5 mN here.
+
     Parameters
     ----------
     sequence : ContactSequence
@@ -276,6 +282,7 @@ def check_trajectory(sequence: ContactSequence, schedule: StanceSchedule,
         raise ContactError(
             f'accelerations must have shape {(num_steps, 3)}, got {accelerations.shape}')
     full_accelerations = np.vstack([accelerations, np.zeros((1, 3))])
+    weight = mass * float(np.linalg.norm(gravity))  # [N]
     residuals = np.zeros(num_steps + 1)
     for stance_index, stance in enumerate(schedule.stances):
         steps = np.nonzero(schedule.stance_of_step == stance_index)[0]
@@ -283,7 +290,7 @@ def check_trajectory(sequence: ContactSequence, schedule: StanceSchedule,
             compute_contact_wrench(positions[k], full_accelerations[k], mass, gravity)
             for k in steps])
         span = compute_wrench_generators(stance_surfaces(sequence, stance))
-        residuals[steps] = _solve_residuals(span, wrenches)
+        residuals[steps] = _solve_residuals(span, wrenches, weight)
     worst = int(np.argmax(residuals))
     residuals.setflags(write=False)
     return TrajectoryCheck(residuals=residuals, max_residual=float(residuals[worst]),

@@ -166,6 +166,42 @@ def test_statically_infeasible_stance_is_named():
     assert info.value.stance_index == 0 and info.value.reason == 'static_infeasible'
 
 
+def _slippery_step_sequence(duration: float) -> ContactSequence:
+    """Return a walk whose middle single support, ``duration`` long, cannot hold statically."""
+    right = make_surface([0.12, 0.0, 0.0], name='right')
+    left = make_surface([-0.12, 0.0, 0.0], name='left')
+    slippery = make_surface([0.12, 0.3, 0.0], rpy=(0.8, 0.0, 0.0), mu=0.1, name='slippery')
+    end_left = make_surface([-0.12, 0.6, 0.0], name='end_left')
+    end_right = make_surface([0.12, 0.6, 0.0], name='end_right')
+    land = 1.0 + duration
+    return ContactSequence((ContactPhase(right, 0.0, 0.3), ContactPhase(left, 0.0, 1.0),
+                            ContactPhase(slippery, 0.6, land),
+                            ContactPhase(end_left, land - 0.3, land + 2.0),
+                            ContactPhase(end_right, land, land + 2.0)),
+                           goal=[0.0, 0.6, 0.7], start=[0.0, 0.0, 0.7])
+
+
+def test_statically_infeasible_stance_can_be_crossed_but_not_held():
+    """
+    A stance that cannot hold the robot at rest is crossed dynamically, or named if held.
+
+    This is why intermediate stances are not rejected before solving: 0.7 s on the slippery
+    tilted foot is a valid plan (checked by the independent LP); 2 s on it is not, and the
+    failure names that stance.
+    """
+    quick = _slippery_step_sequence(0.7)
+    planner = Planner()
+    with pytest.raises(InfeasibleStanceError, match='slippery'):
+        planner.check_static(quick, planner.compute_schedule(quick))
+    plan = planner.plan(quick)
+    check = check_trajectory(quick, planner.compute_schedule(quick), plan.positions,
+                             plan.accelerations[:-1], DEFAULTS.mass, DEFAULTS.gravity)
+    assert check.passed, f'step {check.worst_step}: residual {check.max_residual:.3g}'
+    with pytest.raises(InfeasibleStanceError, match=r"stance \d+ .*'slippery'") as info:
+        Planner().plan(_slippery_step_sequence(2.0))
+    assert info.value.reason == 'static_infeasible'
+
+
 def test_goal_outside_support_is_rejected_before_solving():
     """A goal the final stance cannot hold at rest is rejected with 'goal_not_static'."""
     sequence = _one_foot_sequence([0.5, 0.0, 0.65])
