@@ -13,6 +13,8 @@ planner_node:
     formulation: auto               # auto (face or span, per sequence) | face | contact_wrench | span
     positive_velocity_axis: [0.0, 0.0, 0.0]  # zero: none; else v . axis >= 0 every step
     allow_flight: false
+    cop_margin: 0.0                 # [m] CoP kept this far from every contact edge
+    friction_margin: 0.0            # [-] the problem uses mu (1 - friction_margin)
     cone_arithmetic: auto           # auto | float | exact
     # Limits: one hostile message cannot take the CPU or memory hostage
     max_surfaces: 32

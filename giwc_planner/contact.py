@@ -312,6 +312,33 @@ class ContactSurface:
         return surface
 
 
+def shrink_surface(surface: ContactSurface, cop_margin: float,
+                   friction_margin: float) -> ContactSurface:
+    """
+    Return the surface a planner with safety margins uses in place of ``surface``.
+
+    The rectangle loses ``cop_margin`` [m] on every side (the center of pressure stays that
+    far from the edges) and the friction coefficient becomes ``mu (1 - friction_margin)``.
+    Pose, friction model and name are kept.
+
+    Raises
+    ------
+    ContactError
+        If the margin leaves no rectangle (``2 cop_margin >= length`` or ``width``).
+
+    """
+    if cop_margin == 0.0 and friction_margin == 0.0:
+        return surface
+    length, width = surface.length - 2.0 * cop_margin, surface.width - 2.0 * cop_margin
+    if length <= 0.0 or width <= 0.0:
+        label = f'surface {surface.name!r}' if surface.name else 'a surface'
+        raise ContactError(f'cop_margin {cop_margin:g} m leaves no support on {label} '
+                           f'({surface.length:g} m x {surface.width:g} m)')
+    return ContactSurface(center=surface.center, rotation=surface.rotation, length=length,
+                          width=width, mu=surface.mu * (1.0 - friction_margin),
+                          friction_model=surface.friction_model, name=surface.name)
+
+
 def compute_keys_at(surfaces: Sequence[ContactSurface], centers: np.ndarray,
                     rotations: np.ndarray, decimals: int = 12) -> List[tuple]:
     """

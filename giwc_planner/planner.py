@@ -35,7 +35,8 @@ from .giwc_cache import GiwcCache
 from .ocp import OcpStructure, Plan
 from .ocp_data import build_ocp_data, compute_default_start
 from .ocp_solve import compute_margins, extract_trajectory, solve_ocp
-from .schedule import compute_stance_schedule, ContactSequence, stance_surfaces, StanceSchedule
+from .schedule import (compute_stance_schedule, ContactSequence, shrink_sequence, stance_surfaces,
+                       StanceSchedule)
 from .settings import DEFAULTS, PlannerSettings
 
 #: Problem structures kept (each holds a compiled IPOPT problem).
@@ -225,6 +226,8 @@ class Planner:
         """
         settings = self.settings
         schedule = self.compute_schedule(sequence)
+        # With safety margins every constraint below sees the shrunk contacts.
+        sequence = shrink_sequence(sequence, settings.cop_margin, settings.friction_margin)
         self.check_goal(sequence, schedule)
         if start is None:
             start = sequence.start

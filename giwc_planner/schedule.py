@@ -23,13 +23,13 @@ the latest ``t_off``) uses the phases that are still in contact at ``T``. A *sta
 maximal run of steps with the same active set.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 import math
 from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .contact import ContactSurface
+from .contact import ContactSurface, shrink_surface
 from .exceptions import ContactError
 
 #: Two times closer than this [s] are equal (contact switches on the dt grid).
@@ -228,6 +228,17 @@ def compute_stance_schedule(sequence: ContactSequence, dt: float,
     stance_of_step.setflags(write=False)
     return StanceSchedule(dt=float(dt), num_steps=num_steps, stances=stances,
                           stance_of_step=stance_of_step)
+
+
+def shrink_sequence(sequence: ContactSequence, cop_margin: float,
+                    friction_margin: float) -> ContactSequence:
+    """Return ``sequence`` with every surface replaced by its :func:`shrink_surface`."""
+    if cop_margin == 0.0 and friction_margin == 0.0:
+        return sequence
+    phases = tuple(replace(phase, surface=shrink_surface(phase.surface, cop_margin,
+                                                         friction_margin))
+                   for phase in sequence.phases)
+    return replace(sequence, phases=phases)
 
 
 def stance_surfaces(sequence: ContactSequence, stance: Sequence[int]) -> List[ContactSurface]:

@@ -67,6 +67,14 @@ class PlannerSettings:
         If set, ``v . axis >= 0`` at every step (the seed's walking-direction constraint).
     allow_flight : bool
         Accept steps without contact.
+    cop_margin : float
+        Safety margin [m] between the planned center of pressure of every contact and the
+        edges of its rectangle: the problem uses each rectangle shrunk by this on every side
+        (0: the CoP may reach the edges, where a minimum-acceleration plan puts it in single
+        support). Margins in the plan are measured in the shrunk cones.
+    friction_margin : float
+        Fraction of every friction coefficient kept in reserve [-]: the problem uses
+        ``mu (1 - friction_margin)``.
     cone_arithmetic : str
         ``'auto'``, ``'float'`` or ``'exact'`` (see :func:`giwc_planner.giwc.compute_giwc`).
     max_surfaces : int
@@ -122,6 +130,8 @@ class PlannerSettings:
     formulation: str = 'auto'
     positive_velocity_axis: Optional[Tuple[float, float, float]] = None
     allow_flight: bool = False
+    cop_margin: float = 0.0
+    friction_margin: float = 0.0
     cone_arithmetic: str = 'auto'
     max_surfaces: int = 32
     max_steps: int = 600
@@ -152,6 +162,16 @@ class PlannerSettings:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise ParameterError(f'{name} must be an integer >= 1, got {value!r}')
+        for name in ('cop_margin', 'friction_margin'):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) \
+                    or not math.isfinite(value) or value < 0.0:
+                raise ParameterError(f'{name} must be a finite number >= 0, got {value!r}')
+        if self.friction_margin >= 1.0:
+            raise ParameterError(f'friction_margin must be < 1 (a fraction of mu), got '
+                                 f'{self.friction_margin!r}')
+        object.__setattr__(self, 'cop_margin', float(self.cop_margin))
+        object.__setattr__(self, 'friction_margin', float(self.friction_margin))
         if not isinstance(self.min_refinement_steps, int) \
                 or isinstance(self.min_refinement_steps, bool) or self.min_refinement_steps < 0:
             raise ParameterError(f'min_refinement_steps must be an integer >= 0, got '

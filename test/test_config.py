@@ -42,6 +42,7 @@ def test_yaml_lists_every_parameter_with_its_default():
     ('formulation', 'magic', 'formulation'), ('max_steps', 0, 'max_steps'),
     ('mumps_pivot_order', 9, 'mumps_pivot_order'), ('gravity', [0.0, 0.0, 0.0], 'gravity'),
     ('mumps_permuting_scaling', -1, 'mumps_permuting_scaling'),
+    ('cop_margin', -0.01, 'cop_margin'), ('friction_margin', 1.0, 'friction_margin'),
     ('mu_init', 0.0, 'mu_init'), ('min_refinement_steps', -1, 'min_refinement_steps'),
     ('min_refinement_steps', 0.5, 'min_refinement_steps'), ('alpha_for_y', 'big', 'alpha_for_y'),
     ('bogus', 1, 'unknown planner parameter'),

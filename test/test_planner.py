@@ -27,7 +27,7 @@ from giwc_planner.formulation import choose_formulation, is_force_closure, is_fo
 from giwc_planner.giwc import compute_giwc
 from giwc_planner.planner import Planner
 from giwc_planner.scenarios import list_scenarios, load_scenario
-from giwc_planner.schedule import ContactPhase, ContactSequence, stance_surfaces
+from giwc_planner.schedule import ContactPhase, ContactSequence, shrink_sequence, stance_surfaces
 from giwc_planner.settings import DEFAULTS, FORMULATIONS
 import numpy as np
 import pytest
@@ -200,6 +200,33 @@ def test_statically_infeasible_stance_can_be_crossed_but_not_held():
     with pytest.raises(InfeasibleStanceError, match=r"stance \d+ .*'slippery'") as info:
         Planner().plan(_slippery_step_sequence(2.0))
     assert info.value.reason == 'static_infeasible'
+
+
+def test_margins_keep_the_plan_inside_shrunk_contacts():
+    """With cop_margin and friction_margin the plan holds on the shrunk contacts too."""
+    scenario = load_scenario('flat_straight')
+    base = DEFAULTS.with_overrides(scenario.planner_overrides)
+    margins = {'cop_margin': 0.02, 'friction_margin': 0.2}
+    shrunk = shrink_sequence(scenario.sequence, margins['cop_margin'],
+                             margins['friction_margin'])
+    plain = Planner(base).plan(scenario.sequence)
+    safe = Planner(base.with_overrides(margins)).plan(scenario.sequence)
+
+    def realizable(plan, sequence) -> bool:
+        schedule = Planner(base).compute_schedule(sequence)
+        return check_trajectory(sequence, schedule, plan.positions, plan.accelerations[:-1],
+                                base.mass, base.gravity).passed
+
+    assert realizable(safe, shrunk) and realizable(safe, scenario.sequence)
+    assert not realizable(plain, shrunk), 'the plain plan should use the foot edges'
+    assert np.sum(safe.accelerations ** 2) > np.sum(plain.accelerations ** 2)
+
+
+def test_too_large_cop_margin_is_named():
+    """A margin that leaves no support area is a ContactError naming the surface."""
+    sequence = _one_foot_sequence([0.0, 0.0, 0.65])
+    with pytest.raises(ContactError, match="cop_margin 0.1 m leaves no support on surface 'foot'"):
+        Planner(DEFAULTS.with_overrides({'cop_margin': 0.1})).plan(sequence)
 
 
 def test_goal_outside_support_is_rejected_before_solving():
