@@ -18,8 +18,9 @@ The rosbag2 (Jazzy) metadata of an MCAP bag: QoS profiles, BagMetadata and their
 rosbag2 stores each channel's ``offered_qos_profiles`` as yaml-cpp style YAML (a list of
 profiles, keys in its order) and the BagMetadata (version 9) twice: in the MCAP metadata
 record ``rosbag2`` and in the bag directory's ``metadata.yaml``. This module builds those
-values and writes them the way yaml-cpp's ``YAML::Dump`` does, so a bag reads the same as
-one ``ros2 bag record -s mcap`` wrote. Pure Python, no rclpy; :mod:`giwc_planner.recording`
+values (from a :class:`RecordedTopic` per topic: its channel, QoS and message count) and
+writes them the way yaml-cpp's ``YAML::Dump`` does, so a bag reads the same as one
+``ros2 bag record -s mcap`` wrote. Pure Python, no rclpy; :mod:`giwc_planner.recording`
 writes the bag.
 """
 

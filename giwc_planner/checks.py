@@ -240,8 +240,9 @@ def check_trajectory(sequence: ContactSequence, schedule: StanceSchedule,
 
     Residuals are those of :func:`compute_realizability_residual`, but relative to the
     larger of ``||w||_1`` and the robot's weight ``m |g|`` (instead of 1 N): a step in
-    flight or near it has a wrench of almost 0, and 1e-6 of 1 N would ask for 1e-9 body
-    weights, below what any solver tolerance delivers; 1e-6 of the weight is 0.5 mN here.
+    flight or near it has a wrench of almost 0, and 1e-6 of 1 N would ask for 2e-9 body
+    weights (50 kg), below what any solver tolerance delivers; 1e-6 of the weight is
+    0.5 mN.
 
     Parameters
     ----------
@@ -282,7 +283,7 @@ def check_trajectory(sequence: ContactSequence, schedule: StanceSchedule,
         raise ContactError(
             f'accelerations must have shape {(num_steps, 3)}, got {accelerations.shape}')
     full_accelerations = np.vstack([accelerations, np.zeros((1, 3))])
-    weight = mass * float(np.linalg.norm(gravity))  # [N]
+    weight = max(mass * float(np.linalg.norm(gravity)), 1.0)  # [N], at least 1 N
     residuals = np.zeros(num_steps + 1)
     for stance_index, stance in enumerate(schedule.stances):
         steps = np.nonzero(schedule.stance_of_step == stance_index)[0]

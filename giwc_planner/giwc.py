@@ -90,6 +90,9 @@ EXACT_FACE_TOLERANCE = 1e-6
 #: Largest distance of a unit vector to the cone (bound, or NNLS residual of ``+-e_i``) for
 #: a stance to be declared force closure.
 FULL_SPACE_TOLERANCE = 1e-9
+#: Smallest ratio of the smallest to the largest singular value of the generators for the
+#: one-NNLS force-closure bound (a rank-deficient set gives a ratio of rounding size).
+FULL_SPACE_RANK_TOLERANCE = 1e-8
 #: Surfaces whose orientations differ by less than this [rad] may be snapped together.
 SNAP_ANGLE = 5e-3
 #: Below this orientation gap [rad] the float path is not tried (snapping directly): in a
@@ -319,16 +322,19 @@ def are_forces_pointed(forces: np.ndarray) -> bool:
 
 def _compute_full_space_residual(generators: np.ndarray) -> float:
     """
-    Return a bound on the distance of any unit vector to the generators' cone.
+    Return how far the generators are from positively spanning R^6 (0: they do).
 
-    0 (up to rounding) when the generators positively span R^6. A cheap test runs first:
-    when :func:`are_forces_pointed`, the cone is certainly not R^6 and ``inf`` is returned.
-    Then one NNLS finds ``lambda = 1 + mu``, ``mu >= 0``, with ``r = |V lambda|`` least; with
-    ``s`` the smallest singular value of ``V``, any unit ``e = V alpha`` (``|alpha| <= 1 /
-    s``) equals ``V (alpha + t lambda) - t V lambda`` with ``alpha + t lambda >= 0`` for
-    ``t = max_i(-alpha_i) <= 1 / s`` (as ``lambda >= 1``), so its distance to the cone is at
-    most ``r / s``. If that bound is not small, the 12 unit vectors ``+-e_i`` are tested
-    one by one (their worst NNLS residual is returned).
+    A cheap test runs first: when :func:`are_forces_pointed`, the cone is certainly not
+    R^6 and ``inf`` is returned. Then one NNLS finds ``lambda = 1 + mu``, ``mu >= 0``, with
+    ``r = |V lambda|`` least; with ``s`` the smallest singular value of ``V`` (at least 6
+    columns), any unit ``e = V alpha`` (``|alpha| <= 1 / s``) equals
+    ``V (alpha + t lambda) - t V lambda`` with ``alpha + t lambda >= 0`` for
+    ``t = max(0, max_i(-alpha_i)) <= 1 / s`` (as ``lambda >= 1``), so its distance to the
+    cone is at most ``r / s``, which is returned when small. Rank is judged relative to the
+    largest singular value (:data:`FULL_SPACE_RANK_TOLERANCE`): a rank-5 set has ``s`` of
+    rounding size, not 0. Otherwise the 12 unit vectors ``+-e_i`` are tested one by one and
+    their worst NNLS residual is returned (any unit vector is then within ``sqrt(6)``
+    times that of the cone).
 
     Parameters
     ----------
@@ -343,10 +349,10 @@ def _compute_full_space_residual(generators: np.ndarray) -> float:
     """
     if are_forces_pointed(generators[:3]):
         return float('inf')
-    smallest = float(np.linalg.svd(generators, compute_uv=False)[-1])
-    if smallest > 0.0:
+    singular = np.linalg.svd(generators, compute_uv=False)
+    if generators.shape[1] >= 6 and singular[-1] > FULL_SPACE_RANK_TOLERANCE * singular[0]:
         _, null_residual = nnls(generators, -generators.sum(axis=1))
-        bound = float(null_residual) / smallest
+        bound = float(null_residual) / float(singular[-1])
         if bound <= FULL_SPACE_TOLERANCE:
             return bound
     worst = 0.0

@@ -28,7 +28,7 @@ with ``p_0`` (start), ``p_1 = p_0 + dt v_0`` and ``p_N`` (goal) fixed, it is a l
 problem in ``p_2 .. p_{N-1}``: ``x`` and ``y`` in closed form, ``z`` under bounds by a primal
 active-set method on its pentadiagonal normal equations. Velocities and accelerations are
 differences of the positions, so the guess satisfies the Euler rows and every boundary
-condition exactly.
+condition exactly (for N >= 2; with a single step ``p_1`` is the goal and ``v_0`` follows).
 
 Its cost bounds the problem's from below, and where the height band rather than the
 contacts shapes the motion (the seed's box jump) the guess is close to the optimum: IPOPT
@@ -48,9 +48,12 @@ from .ocp import CONTACT_VARIABLES, OcpStructure
 from .schedule import StanceSchedule
 from .settings import PlannerSettings
 
-#: Iteration bound of the active-set method (each iteration activates one bound or
-#: releases some). An unfinished run still gives a feasible guess.
-MAX_ACTIVE_SET_ITERATIONS = 200
+#: Iterations of the active-set method allowed per variable (each iteration activates one
+#: bound or releases some; random stepped floors over 600 steps need about 1.5 per
+#: variable), plus :data:`EXTRA_ACTIVE_SET_ITERATIONS`. An unfinished run still gives a
+#: feasible guess, but not the minimum.
+ACTIVE_SET_ITERATIONS_PER_VARIABLE = 4
+EXTRA_ACTIVE_SET_ITERATIONS = 50
 #: A multiplier of the wrong sign smaller than this (gradient units; second differences
 #: give ``Q`` entries 1, -4, 6) counts as zero, so rounding cannot release a bound forever.
 MULTIPLIER_TOLERANCE = 1e-10
@@ -167,7 +170,9 @@ def solve_bounded_least_squares(rows: np.ndarray, target: np.ndarray, lower: np.
     -------
     tuple
         ``z`` (shape (m,), within the bounds) and whether the method converged within
-        :data:`MAX_ACTIVE_SET_ITERATIONS` (if not, ``z`` is its last, feasible, iterate).
+        :data:`ACTIVE_SET_ITERATIONS_PER_VARIABLE` ``m +``
+        :data:`EXTRA_ACTIVE_SET_ITERATIONS` iterations (if not, ``z`` is its last, feasible,
+        iterate).
 
     """
     bands = compute_normal_bands(rows)
@@ -181,7 +186,8 @@ def solve_bounded_least_squares(rows: np.ndarray, target: np.ndarray, lower: np.
     z[finite] = 0.5 * (lower[finite] + upper[finite])
     at_upper = np.zeros(len(z), dtype=bool)
     at_lower = np.zeros(len(z), dtype=bool)
-    for _ in range(MAX_ACTIVE_SET_ITERATIONS):
+    limit = ACTIVE_SET_ITERATIONS_PER_VARIABLE * len(z) + EXTRA_ACTIVE_SET_ITERATIONS
+    for _ in range(limit):
         free = ~(at_upper | at_lower)
         step = _solve_free(bands, rhs, z, free) - z
         with np.errstate(divide='ignore', invalid='ignore'):
@@ -228,7 +234,9 @@ def compute_min_acceleration_path(start: np.ndarray, start_velocity: np.ndarray,
     -------
     tuple of np.ndarray
         Positions (N + 1, 3) [m], velocities (N + 1, 3) [m/s] with ``v_N = 0``, and
-        accelerations (N, 3) [m/s^2], consistent with the Euler steps.
+        accelerations (N, 3) [m/s^2], consistent with the Euler steps. The minimum, unless
+        the active-set method ran out of iterations (not seen up to N = 600, where it
+        needs about 1.5 per step): then its last iterate, in the band but not optimal.
 
     """
     n = len(lower) - 1

@@ -19,7 +19,7 @@ Notation (seed eq. 8-12), one step ``k = 0..N`` every ``dt`` seconds:
 
 - state ``x_k = (p_com_k, v_com_k)`` [m, m/s], input ``u_k`` = CoM acceleration [m/s^2];
 - explicit Euler double integrator: ``p_{k+1} = p_k + dt v_k``, ``v_{k+1} = v_k + dt u_k``;
-- cost ``sum_k u_k^T u_k``;
+- cost ``dt sum_k u_k^T u_k`` [m^2/s^3];
 - ``w_gi(p, u) = (m (g - u), p x m (g - u))`` (eq. 9; eq. 12's ``v_dot x m (g - v_dot)`` is a
   typo for this) about the world origin;
 - ``'face'`` formulation: ``U_giwc(stance(k)) w_gi(p_k, u_k) <= 0`` (eq. 11), for
@@ -144,14 +144,13 @@ def _blocks_parameter(name: str, block_rows: np.ndarray, num_row_blocks: int, ro
                       cols: int, block_cols: Optional[np.ndarray] = None,
                       num_col_blocks: Optional[int] = None):
     """
-    Return a sparse MX of dense blocks, the symbol of its nonzeros and their positions.
+    Return a sparse MX of dense blocks and the symbol of its nonzeros.
 
     Block ``b`` (``rows[b] x cols``, or ``rows x cols`` for an int) sits in block row
     ``block_rows[b]`` and block column ``block_cols[b]`` (default ``b``; increasing); block
     rows are stacked in order. In CasADi's column-major nonzero order every column belongs
     to one block, so the nonzeros are block by block, each block column-major
-    (``np.ravel(order='F')``). Returns ``(matrix, values, rows, cols)``, the last two the
-    row and column of each nonzero in that order.
+    (``np.ravel(order='F')``).
     """
     block_rows = np.asarray(block_rows, dtype=int)
     block_cols = np.arange(len(block_rows)) if block_cols is None \
@@ -174,7 +173,7 @@ def _blocks_parameter(name: str, block_rows: np.ndarray, num_row_blocks: int, ro
     sparsity = ca.Sparsity(int(starts[-1]), num_col_blocks * cols, column_starts.tolist(),
                            row_index.tolist())
     values = ca.MX.sym(name, sparsity.nnz())
-    return ca.MX(sparsity, values), values, row_index, np.repeat(column, per_column)
+    return ca.MX(sparsity, values), values
 
 
 def active_slots(slot_counts: Tuple[int, ...], slots: int) -> np.ndarray:
@@ -185,7 +184,7 @@ def active_slots(slot_counts: Tuple[int, ...], slots: int) -> np.ndarray:
 
 def _block_diagonal_parameter(name: str, blocks: int, rows, cols: int):
     """Return a block-diagonal MX of dense ``rows x cols`` blocks (rows: int or per block)."""
-    return _blocks_parameter(name, np.arange(blocks), blocks, rows, cols)[:2]
+    return _blocks_parameter(name, np.arange(blocks), blocks, rows, cols)
 
 
 def _block_parameter(name: str, steps: int, slots: int, cols: int):
@@ -315,7 +314,7 @@ class OcpStructure:
             wrench_rows = faces
             self.families.append(('giwc', np.repeat(steps, self.face_rows)))
         elif formulation == 'span':
-            spans, span_values, rows, cols = _block_parameter('V', n + 1, slots, per_slot)
+            spans, span_values = _block_parameter('V', n + 1, slots, per_slot)
             parameters.append(span_values)
             constraints.append(wrenches + ca.mtimes(spans, parts[3]))
             add_wrench_jacobian(assembly, layout, positions, forces, inverse_gravity, dt,
@@ -323,11 +322,11 @@ class OcpStructure:
             contact_blocks = [spans]
             self.families.append(('balance', np.repeat(steps, 6)))
         else:
-            maps, map_values, _, _ = _block_parameter('A', n + 1, slots, 6)
+            maps, map_values = _block_parameter('A', n + 1, slots, 6)
             # Cone rows only for the slots in contact (a fixed-at-zero slot's rows would
             # still cost IPOPT): block b is active pair b, in step-then-slot order.
             active = active_slots(self.slot_counts, slots)
-            faces, face_values, _, _ = _blocks_parameter(
+            faces, face_values = _blocks_parameter(
                 'U', np.arange(len(active)), len(active), SURFACE_ROWS, 6, active,
                 slots * (n + 1))
             parameters += [map_values, face_values]

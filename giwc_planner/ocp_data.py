@@ -230,7 +230,20 @@ def _fix_redundant_generators(structure: OcpStructure, schedule: StanceSchedule,
     Fix at zero the weights of generators that are combinations of their stance's others.
 
     The cone of every stance is unchanged (:mod:`giwc_planner.span_pruning`); IPOPT drops
-    fixed variables, so the problem it solves is smaller (box: 140 of 240 generators).
+    fixed variables, so the problem it solves is smaller (box: its 6 stances keep 140 of
+    their 240 generators, and IPOPT 916 of the 1584 weights over the 41 steps).
+
+    Parameters
+    ----------
+    structure : OcpStructure
+        The ``'span'`` problem.
+    schedule : StanceSchedule
+        Stances per step.
+    blocks : np.ndarray
+        Shape (6, 16 slots (N + 1)), every step's generators in the world frame.
+    lbx, ubx : np.ndarray
+        Bounds of the decision vector, changed in place.
+
     """
     slots = structure.width
     per_step = SURFACE_GENERATORS * slots

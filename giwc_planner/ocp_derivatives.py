@@ -148,7 +148,9 @@ class SparseAssembly:
         self._entries: List[Tuple[np.ndarray, np.ndarray, np.ndarray]] = []
 
     def add_source(self, name: str, vector):
-        """Register a column vector (MX, or a number) under a name."""
+        """Register a column vector (MX, or a number) under a new name."""
+        if name in self._vectors:
+            raise ValueError(f'source {name!r} is already registered')
         self._vectors[name] = ca.MX(vector)
 
     def _first_index(self, name: str, weight: float) -> int:
@@ -164,7 +166,8 @@ class SparseAssembly:
         """Add entries ``(rows, cols) = weights * source[index]`` (broadcast)."""
         rows = np.asarray(rows, dtype=int).ravel()
         index = np.asarray(index, dtype=int)
-        if np.ndim(weights) == 0:
+        weights = np.asarray(weights, dtype=float)
+        if weights.ndim == 0:
             picks = self._first_index(name, float(weights)) + index
         else:
             index = np.broadcast_to(index, rows.shape)

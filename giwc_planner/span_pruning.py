@@ -19,11 +19,12 @@ A stance's span stacks, for every corner ``c`` of every surface, the generators
 ``(e, c x e)`` of its friction pyramid edges ``e`` (world frame, about the origin). Surfaces
 with the same orientation and friction share their edges exactly, so many generators have
 the same force part ``e``; among those, ``(e, c_i x e)`` is a conic combination of the
-others exactly when ``c_i x e`` is a *convex* combination of their ``c_j x e`` (the force
-parts must add up to ``e``). The torques ``c x e`` lie in the plane normal to ``e``, so this
-is a 2-D convex-hull test: a generator is kept iff its point is a vertex of the hull of its
-group. Two feet side by side on flat ground keep 16 of their 32 generators, feet on a box
-with a hand on its top 24 of 48.
+others of its group exactly when ``c_i x e`` is a *convex* combination of their ``c_j x e``
+(the force parts must add up to ``e``). The torques ``c x e`` lie in the plane normal to
+``e``, so this is a 2-D convex-hull test: a generator is kept when its point is a vertex of
+the hull of its group (a vertex within :data:`VERTEX_ANGLE_TOLERANCE` of a straight angle
+is dropped too, which changes the cone by rounding size only). Two feet side by side on
+flat ground keep 16 of their 32 generators, feet on a box with a hand on its top 24 of 48.
 
 Removing a generator that is a combination of others leaves the cone unchanged, so the
 pruned span describes the same GIWC; only redundancy within a group of equal force parts
@@ -37,9 +38,11 @@ from typing import List, Sequence
 import numpy as np
 
 #: A point whose largest angular gap to the other points of its group exceeds pi by less
-#: than this [rad] counts as inside the hull (on an edge, or off it by rounding only).
+#: than this [rad] counts as inside the hull (on an edge, or a vertex this close to a
+#: straight angle: dropping it changes the cone by rounding size only).
 VERTEX_ANGLE_TOLERANCE = 1e-9
-#: Two points of a group closer than this, relative to the group's largest point, are one.
+#: Two points of a group closer than this, relative to the larger of the group's largest
+#: coordinate and 1, are one.
 DUPLICATE_TOLERANCE = 1e-12
 
 

@@ -573,6 +573,11 @@ def test_full_space_bound_holds_for_every_direction():
     # not force closure, whatever the bound path.
     feet = _compute_conditioned_span(stance[:2])[0]
     assert _compute_full_space_residual(feet) > 1e-9
-    # Rank 5 (a torque direction missing): the bound is not used, the fallback says no.
+    # Rank 5, in any orientation (V 1 = 0 exactly, smallest singular value of rounding
+    # size): the bound is not used, the fallback says no.
     assert _compute_full_space_residual(np.hstack([np.eye(6)[:, :5], -np.eye(6)[:, :5]])) \
         > 1e-9
+    for _ in range(5):
+        dense = rng.normal(size=(6, 5)) @ rng.normal(size=(5, 8))
+        dense /= np.linalg.norm(dense, axis=0)
+        assert _compute_full_space_residual(np.hstack([dense, -dense])) > 1e-9

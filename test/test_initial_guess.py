@@ -68,6 +68,28 @@ def test_bounded_least_squares_matches_scipy_bvls(seed):
     np.testing.assert_allclose(z, reference.x, atol=1e-7)
 
 
+@pytest.mark.parametrize('seed', range(3))
+def test_long_stepped_floors_converge(seed):
+    """400 steps over random floor steps: the method converges to BVLS's minimum."""
+    rng = np.random.default_rng(seed)
+    n = 400
+    floors = np.repeat(rng.choice([0.0, 0.15, 0.3], size=n // 10 + 1), 10)[:n + 1]
+    floors[:12], floors[-12:] = floors[0], floors[-1]
+    lower, upper = floors[2:n] + 0.4, floors[2:n] + 0.7
+    rows = np.zeros((n, n + 1))
+    for k in range(n - 1):
+        rows[k, k:k + 3] = (1.0, -2.0, 1.0)
+    rows[n - 1, n - 1:] = (1.0, -1.0)
+    target = -rows[:, [0, 1, n]] @ np.array([floors[0], floors[0], floors[-1]]) - 0.7 * (
+        rows[:, [0, 1, n]].sum(axis=1))
+    z, converged = solve_bounded_least_squares(rows[:, 2:n], target, lower, upper)
+    reference = lsq_linear(rows[:, 2:n], target, bounds=(lower, upper), method='bvls',
+                           tol=1e-12)
+    assert converged
+    cost, best = (np.sum((rows[:, 2:n] @ v - target) ** 2) for v in (z, reference.x))
+    assert cost <= best * (1.0 + 1e-9) + 1e-12
+
+
 def test_unbounded_problem_is_the_linear_solution():
     """With infinite bounds the result solves the normal equations."""
     rows = second_differences(20)
@@ -128,7 +150,7 @@ def test_path_is_the_minimum_acceleration_path():
 
 
 def test_short_horizons_have_a_path():
-    """Horizons of 1 and 2 steps (no free position) still give boundary-exact paths."""
+    """Horizons of 1 and 2 steps (no free position) end at the goal, at rest."""
     for n in (1, 2):
         positions, velocities, _ = compute_min_acceleration_path(
             np.zeros(3), np.zeros(3), np.array([0.01, 0.0, 0.0]), DT, np.zeros(n + 1),
