@@ -18,10 +18,12 @@ Wire encoding of a :class:`ContactSequence`, version 1 (pure Python + numpy).
 A sequence travels as a ``geometry_msgs/PoseArray`` (one pose per surface) and a
 ``std_msgs/Float64MultiArray`` (the "dims" message: header slots, then one row of fields
 per surface). This module holds the layout constants, the encoder and the decoder of the dims
-message, the checks on the pose arrays (:mod:`giwc_planner.pairing` matches the two halves by
-stamp). It imports no ROS package; :mod:`giwc_planner.messages` adds the message
-classes. The layout is documented in ``msg_defs/ContactSequence.md`` and, machine-readable,
-in ``msg_defs/contact_sequence_v1.yaml`` (a test checks both against these constants).
+message, and :func:`build_sequence`, which joins them with the pose arrays
+(:mod:`giwc_planner.pose_arrays`; stamps in :mod:`giwc_planner.stamps`;
+:mod:`giwc_planner.pairing` matches the two halves by stamp). It imports no ROS package;
+:mod:`giwc_planner.messages` adds the message classes. The layout is documented in
+``msg_defs/ContactSequence.md`` and, machine-readable, in ``msg_defs/contact_sequence_v1.yaml``
+(a test checks both against these constants).
 
 Times are int nanoseconds at the message boundary (stamps) and float seconds in the model
 (``t_on``, ``t_off``); lengths are meters.
@@ -34,10 +36,11 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .contact import ContactSurface, FRICTION_MODELS, quaternion_from_rotation
-from .contact import rotation_from_quaternion
+from .contact import ContactSurface, FRICTION_MODELS, rotation_from_quaternion
 from .exceptions import ContactError, EncodingError
+from .pose_arrays import check_pose_arrays
 from .schedule import ContactPhase, ContactSequence
+from .stamps import check_stamp_ns, is_int, join_stamp, MAX_STAMP_SEC, NS_PER_S, split_stamp
 
 #: Topic of the ``geometry_msgs/PoseArray`` half (one pose per surface).
 POSES_TOPIC = 'contact_sequence'
@@ -97,12 +100,6 @@ _FRICTION_MODEL_NAMES = {code: name for name, code in FRICTION_MODEL_CODES.items
 
 #: Default limit on the number of surfaces of one sequence.
 DEFAULT_MAX_SURFACES = 64
-#: Largest ``stamp_sec`` (``builtin_interfaces/Time.sec`` is int32).
-MAX_STAMP_SEC = 2 ** 31 - 1
-#: Allowed deviation of a pose quaternion's norm from 1 (it is then normalized).
-QUATERNION_NORM_TOLERANCE = 1e-3
-
-_NS_PER_S = 1_000_000_000
 _FIELD_NAME = re.compile(r'^[a-z][a-z0-9_]*$')
 
 assert len(HEADER_SLOTS) == HEADER_SIZE
@@ -192,73 +189,6 @@ class DecodedDims:
     def t_off(self) -> np.ndarray:
         """Shape (n,), contact end times [s]."""
         return self.fields['t_off']
-
-
-def _is_int(value: Any) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
-
-
-def check_stamp_ns(stamp_ns: Any) -> int:
-    """
-    Check a sequence stamp and return it as an int.
-
-    Parameters
-    ----------
-    stamp_ns : int
-        Stamp [ns], ``1 <= stamp_ns <= MAX_STAMP_SEC * 1e9 + 999999999``.
-
-    Returns
-    -------
-    int
-        The stamp [ns].
-
-    Raises
-    ------
-    EncodingError
-        If the stamp is not an int, is zero (unset) or is out of range.
-
-    """
-    if not _is_int(stamp_ns):
-        raise EncodingError(f'stamp must be an int number of nanoseconds, got {stamp_ns!r}')
-    stamp_ns = int(stamp_ns)
-    if stamp_ns == 0:
-        raise EncodingError('stamp out of range: 0 ns means unset; stamp every sequence')
-    if not 0 < stamp_ns <= MAX_STAMP_SEC * _NS_PER_S + _NS_PER_S - 1:
-        raise EncodingError(
-            f'stamp out of range: {stamp_ns} ns is outside [1, {MAX_STAMP_SEC} s + 999999999 ns]')
-    return stamp_ns
-
-
-def split_stamp(stamp_ns: int) -> Tuple[int, int]:
-    """
-    Split a stamp into ``(sec, nanosec)`` as in ``builtin_interfaces/Time``.
-
-    Parameters
-    ----------
-    stamp_ns : int
-        Stamp [ns], checked by :func:`check_stamp_ns`.
-
-    Returns
-    -------
-    tuple of int
-        ``(sec, nanosec)`` with ``0 <= nanosec < 1e9``.
-
-    """
-    stamp_ns = check_stamp_ns(stamp_ns)
-    return stamp_ns // _NS_PER_S, stamp_ns % _NS_PER_S
-
-
-def join_stamp(sec: int, nanosec: int) -> int:
-    """
-    Return ``sec * 1e9 + nanosec`` as an exact int [ns].
-
-    Returns
-    -------
-    int
-        Stamp [ns].
-
-    """
-    return int(sec) * _NS_PER_S + int(nanosec)
 
 
 def read_dims_stamp(data: Sequence[float]) -> Optional[int]:
@@ -412,7 +342,7 @@ def _check_layout(labels: Sequence[str], sizes: Sequence[int],
     names = parse_field_label(labels[1])
     for kind, values in (('size', sizes), ('stride', strides)):
         for value in values:
-            if not _is_int(value) or value < 0:
+            if not is_int(value) or value < 0:
                 raise EncodingError(f'bad layout: {kind} {value!r} is not an int >= 0')
     count, num_fields = int(sizes[0]), int(sizes[1])
     if num_fields != len(names):
@@ -492,7 +422,7 @@ def decode_dims(labels: Sequence[str], sizes: Sequence[int], strides: Sequence[i
     for slot in INTEGER_SLOTS:
         _header_int(values, slot)
     header_size = _header_int(values, SLOT_HEADER_SIZE)
-    if not _is_int(data_offset) or data_offset != header_size or header_size != HEADER_SIZE:
+    if not is_int(data_offset) or data_offset != header_size or header_size != HEADER_SIZE:
         raise EncodingError(
             f'bad header size: layout.data_offset is {data_offset!r} and slot 2 '
             f'(header_size) is {header_size}; version {version} needs both = {HEADER_SIZE}')
@@ -518,7 +448,7 @@ def decode_dims(labels: Sequence[str], sizes: Sequence[int], strides: Sequence[i
             f'(data_offset {HEADER_SIZE} + {count} surfaces x {len(names)} fields)')
     sec = _header_int(values, SLOT_STAMP_SEC)
     nanosec = _header_int(values, SLOT_STAMP_NANOSEC)
-    if not (0 <= sec <= MAX_STAMP_SEC and 0 <= nanosec < _NS_PER_S):
+    if not (0 <= sec <= MAX_STAMP_SEC and 0 <= nanosec < NS_PER_S):
         raise EncodingError(
             f'stamp out of range: sec {sec} must be in [0, {MAX_STAMP_SEC}] and nanosec '
             f'{nanosec} in [0, 999999999]')
@@ -573,82 +503,6 @@ def _check_fields(fields: Dict[str, np.ndarray]):
             if name == 't_off':
                 detail = f'got [{fields["t_on"][index]!r}, {fields["t_off"][index]!r})'
             raise EncodingError(f'surface {index}: {text}, {detail}')
-
-
-def sequence_to_pose_arrays(sequence: ContactSequence) -> Tuple[np.ndarray, np.ndarray]:
-    """
-    Return the surface centers and orientations of ``sequence``.
-
-    Parameters
-    ----------
-    sequence : ContactSequence
-        The sequence.
-
-    Returns
-    -------
-    positions : np.ndarray
-        Shape (n, 3), surface centers in the planning frame [m].
-    quaternions : np.ndarray
-        Shape (n, 4), surface-to-planning-frame rotations ``(x, y, z, w)``, ``w >= 0``.
-
-    """
-    positions = np.array([surface.center for surface in sequence.surfaces], dtype=float)
-    quaternions = np.array([quaternion_from_rotation(surface.rotation)
-                            for surface in sequence.surfaces], dtype=float)
-    return positions.reshape(-1, 3), quaternions.reshape(-1, 4)
-
-
-def check_pose_arrays(positions: Any, quaternions: Any,
-                      count: int) -> Tuple[np.ndarray, np.ndarray]:
-    """
-    Validate pose arrays and normalize the quaternions.
-
-    Parameters
-    ----------
-    positions : array_like
-        Shape (n, 3), surface centers [m].
-    quaternions : array_like
-        Shape (n, 4), ``(x, y, z, w)``; each norm must be 1 within
-        :data:`QUATERNION_NORM_TOLERANCE`.
-    count : int
-        Number of surfaces announced by the dims message.
-
-    Returns
-    -------
-    positions : np.ndarray
-        Shape (n, 3).
-    quaternions : np.ndarray
-        Shape (n, 4), of unit norm.
-
-    Raises
-    ------
-    EncodingError
-        On a shape or count mismatch, a non-finite value or a non-unit quaternion.
-
-    """
-    positions = np.asarray(positions, dtype=float)
-    quaternions = np.asarray(quaternions, dtype=float)
-    if positions.ndim != 2 or positions.shape[1] != 3 or quaternions.ndim != 2 \
-            or quaternions.shape[1] != 4 or len(positions) != len(quaternions):
-        raise EncodingError(
-            f'size mismatch: positions {positions.shape} and quaternions {quaternions.shape} '
-            'must be (n, 3) and (n, 4)')
-    if len(positions) != count:
-        raise EncodingError(
-            f'size mismatch: {len(positions)} poses but the dims header says {count} surfaces')
-    for label, array in (('position', positions), ('orientation', quaternions)):
-        bad = np.nonzero(~np.all(np.isfinite(array), axis=1))[0]
-        if bad.size:
-            raise EncodingError(
-                f'not finite: pose {int(bad[0])} {label} is {array[bad[0]].tolist()}')
-    with np.errstate(over='ignore'):  # a huge component gives norm inf: rejected below
-        norms = np.linalg.norm(quaternions, axis=1)
-    bad = np.nonzero(np.abs(norms - 1.0) > QUATERNION_NORM_TOLERANCE)[0]
-    if bad.size:
-        raise EncodingError(
-            f'non-unit quaternion: pose {int(bad[0])} orientation has norm '
-            f'{norms[bad[0]]:.9g} (allowed 1 +- {QUATERNION_NORM_TOLERANCE})')
-    return positions, quaternions / norms[:, None]
 
 
 def build_sequence(positions: Any, quaternions: Any, dims: DecodedDims,

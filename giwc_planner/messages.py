@@ -33,12 +33,12 @@ from geometry_msgs.msg import Pose, PoseArray
 import numpy as np
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
-from .encoding import build_sequence, check_stamp_ns, decode_dims, DecodedDims
-from .encoding import DEFAULT_MAX_SURFACES
-from .encoding import encode_dims, join_stamp, read_dims_stamp, sequence_to_pose_arrays
-from .encoding import split_stamp
+from .encoding import build_sequence, decode_dims, DecodedDims, DEFAULT_MAX_SURFACES
+from .encoding import encode_dims, read_dims_stamp
 from .exceptions import EncodingError
+from .pose_arrays import sequence_to_pose_arrays
 from .schedule import ContactSequence
+from .stamps import check_stamp_ns, join_stamp, split_stamp
 
 
 def stamp_to_ns(stamp: Time) -> int:

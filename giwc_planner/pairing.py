@@ -23,8 +23,8 @@ from collections import OrderedDict
 import math
 from typing import Any, List, Optional, Tuple
 
-from .encoding import _is_int
 from .exceptions import EncodingError
+from .stamps import is_int
 
 
 class SequencePairer:
@@ -53,7 +53,7 @@ class SequencePairer:
                 and timeout_s > 0.0):
             raise EncodingError(f'pairer timeout_s must be a finite number > 0 s, got '
                                 f'{timeout_s!r}')
-        if not _is_int(capacity) or capacity < 1:
+        if not is_int(capacity) or capacity < 1:
             raise EncodingError(f'pairer capacity must be an int >= 1, got {capacity!r}')
         self.timeout_s = float(timeout_s)
         self.capacity = int(capacity)
@@ -141,7 +141,7 @@ class SequencePairer:
 
     def _add(self, kind: str, stamp_ns: int, payload: Any,
              now_s: float) -> Optional[Tuple[Any, Any]]:
-        if not _is_int(stamp_ns):
+        if not is_int(stamp_ns):
             raise EncodingError(f'pairer stamp must be an int [ns], got {stamp_ns!r}')
         stamp_ns = int(stamp_ns)
         self._expire(now_s)

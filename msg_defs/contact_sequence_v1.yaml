@@ -1,6 +1,7 @@
 # Machine-readable layout of the giwc_planner contact-sequence encoding, version 1.
 # Human-readable definition: msg_defs/ContactSequence.md. test/test_encoding.py checks this
-# file against the constants of giwc_planner/encoding.py and the tables of the .md file.
+# file against the constants of giwc_planner/encoding.py (stamps.py, pose_arrays.py) and the
+# tables of the .md file.
 format: giwc_planner/contact_sequence
 version: 1
 magic: 1195988803          # ASCII 'GIWC' read as a big-endian integer

@@ -34,10 +34,11 @@ from typing import Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
-from giwc_planner.encoding import SLOT_STAMP_NANOSEC, SLOT_STAMP_SEC, split_stamp
+from giwc_planner.encoding import SLOT_STAMP_NANOSEC, SLOT_STAMP_SEC
 from giwc_planner.messages import ns_to_stamp, stamp_to_ns
 from giwc_planner.plan_messages import status_values
 from giwc_planner.planner_node import LATCHED_QOS, MESSAGE_TYPES, RELIABLE_QOS
+from giwc_planner.stamps import split_stamp
 from mcap.reader import make_reader
 from nav_msgs.msg import Odometry, Path as PathMsg
 import rclpy

@@ -20,7 +20,7 @@ from pathlib import Path
 import re
 
 from geometry_msgs.msg import PoseArray
-from giwc_planner import encoding
+from giwc_planner import encoding, pose_arrays, stamps
 from giwc_planner.contact import make_surface
 from giwc_planner.encoding import DecodedDims
 from giwc_planner.exceptions import EncodingError
@@ -151,7 +151,7 @@ def test_decoder_reads_field_order_from_label():
 def test_quaternion_is_normalized():
     """A quaternion with norm within 1e-3 of 1 is accepted and normalized."""
     sequence = make_sequence()
-    positions, quaternions = encoding.sequence_to_pose_arrays(sequence)
+    positions, quaternions = pose_arrays.sequence_to_pose_arrays(sequence)
     dims = encoding.decode_dims(**layout_args(encoding.encode_dims(sequence, STAMP_NS)))
     decoded = encoding.build_sequence(positions, quaternions * 1.0009, dims)
     assert_same_sequence(sequence, decoded, tol=1e-9)
@@ -278,7 +278,7 @@ def test_no_surfaces():
 def _decoded_and_poses():
     sequence = make_sequence()
     dims = encoding.decode_dims(**layout_args(encoding.encode_dims(sequence, STAMP_NS)))
-    positions, quaternions = encoding.sequence_to_pose_arrays(sequence)
+    positions, quaternions = pose_arrays.sequence_to_pose_arrays(sequence)
     return dims, positions, quaternions
 
 
@@ -484,8 +484,8 @@ def test_yaml_matches_constants():
     assert spec['friction_models'] == encoding.FRICTION_MODEL_CODES
     assert spec['limits'] == {
         'max_surfaces_default': encoding.DEFAULT_MAX_SURFACES,
-        'max_stamp_sec': encoding.MAX_STAMP_SEC,
-        'quaternion_norm_tolerance': encoding.QUATERNION_NORM_TOLERANCE}
+        'max_stamp_sec': stamps.MAX_STAMP_SEC,
+        'quaternion_norm_tolerance': pose_arrays.QUATERNION_NORM_TOLERANCE}
     pairer = SequencePairer()
     assert spec['pairer_defaults'] == {'timeout_s': pairer.timeout_s,
                                        'capacity': pairer.capacity}
