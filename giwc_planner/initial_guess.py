@@ -32,7 +32,7 @@ condition exactly (for N >= 2; with a single step ``p_1`` is the goal and ``v_0`
 
 Its cost bounds the problem's from below, and where the height band rather than the
 contacts shapes the motion (the seed's box jump) the guess is close to the optimum: IPOPT
-then spends its iterations on the contact rows only. The optional ``v . axis >= 0`` rows are
+then mostly has the contact rows left to satisfy. The optional ``v . axis >= 0`` rows are
 not part of the guess. The contact variables are fitted afterwards, step by step
 (:func:`fill_contact_guess`).
 """
