@@ -21,19 +21,14 @@ redundancy is known (feet side by side, a repeated surface) the counts are exact
 """
 
 from giwc_planner.contact import make_surface
+from giwc_planner.giwc import compute_stance_span
 from giwc_planner.planner import Planner
 from giwc_planner.scenarios import load_scenario
 from giwc_planner.settings import DEFAULTS
 from giwc_planner.span_pruning import compute_redundant_generators
-from giwc_planner.wrench_cone import compute_surface_span, compute_surface_to_world
 import numpy as np
 import pytest
 from scipy.optimize import nnls
-
-
-def stance_span(surfaces) -> np.ndarray:
-    """Return the (6, 16 s) world span of surfaces, about the origin."""
-    return np.hstack([compute_surface_to_world(s) @ compute_surface_span(s) for s in surfaces])
 
 
 def residual_in_cone(kept: np.ndarray, generator: np.ndarray) -> float:
@@ -52,7 +47,7 @@ def assert_dropped_are_in_cone(span: np.ndarray, redundant: np.ndarray):
 def test_feet_side_by_side_keep_the_outer_corners():
     """Two parallel feet on flat ground: only the 4 outer corners' 16 generators remain."""
     feet = [make_surface([0.12, 0.0, 0.0]), make_surface([-0.12, 0.0, 0.0])]
-    span = stance_span(feet)
+    span = compute_stance_span(feet)
     redundant = compute_redundant_generators([span])[0]
     assert redundant.sum() == 16
     assert_dropped_are_in_cone(span, redundant)
@@ -61,7 +56,7 @@ def test_feet_side_by_side_keep_the_outer_corners():
 def test_repeated_surface_keeps_one_copy():
     """The same surface twice: the second copy is dropped, the first kept whole."""
     foot = make_surface([0.3, -0.2, 0.1], rpy=(0.1, -0.2, 0.5))
-    redundant = compute_redundant_generators([stance_span([foot, foot])])[0]
+    redundant = compute_redundant_generators([compute_stance_span([foot, foot])])[0]
     assert not redundant[:16].any() and redundant[16:].all()
 
 
@@ -69,7 +64,7 @@ def test_differently_oriented_surfaces_keep_everything():
     """Without shared edge directions nothing is detected (the test is within groups)."""
     surfaces = [make_surface([0.0, 0.0, 0.0], rpy=(0.0, 0.0, 0.0)),
                 make_surface([0.3, 0.0, 0.0], rpy=(0.0, 0.2, 0.0))]
-    assert not compute_redundant_generators([stance_span(surfaces)])[0].any()
+    assert not compute_redundant_generators([compute_stance_span(surfaces)])[0].any()
 
 
 @pytest.mark.parametrize('seed', range(10))
@@ -84,7 +79,7 @@ def test_random_parallel_surfaces_drop_only_combinations(seed):
                                      length=float(rng.uniform(0.1, 0.3)),
                                      width=float(rng.uniform(0.1, 0.3)))
                         for _ in range(count)])
-    spans = [stance_span(surfaces) for surfaces in stances]
+    spans = [compute_stance_span(surfaces) for surfaces in stances]
     results = compute_redundant_generators(spans)
     for span, redundant in zip(spans, results):
         assert redundant.shape == (span.shape[1],)
