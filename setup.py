@@ -39,6 +39,7 @@ setup(
         'matplotlib>=3.6',
         'casadi>=3.6.5',
         'pycddlib>=3.0.0',
+        'python-flint>=0.6',
         'mcap>=1.2',
         'mcap-ros2-support>=0.5',
     ],
@@ -50,11 +51,11 @@ setup(
     extras_require={'test': ['pytest', 'hypothesis', 'psutil', 'rosbags']},
     entry_points={
         'console_scripts': [
-            'planner_node = giwc_planner.planner_node:main',
-            'giwc-plan = giwc_planner.cli:main',
-            'giwc-publish = giwc_planner.publish:main',
-            'giwc-bench = giwc_planner.benchmark:main',
-            'giwc-bag-repair = giwc_planner.bag_repair:repair_main',
+            'planner_node = giwc_planner.ros.planner_node:main',
+            'giwc-plan = giwc_planner.tools.cli:main',
+            'giwc-publish = giwc_planner.ros.publish:main',
+            'giwc-bench = giwc_planner.tools.benchmark:main',
+            'giwc-bag-repair = giwc_planner.recording.bag_repair:repair_main',
         ],
     },
 )

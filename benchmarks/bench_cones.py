@@ -34,10 +34,10 @@ import numpy as np
 # Run from a source checkout without installing: the package root is this file's parent.
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
-from giwc_planner.benchmark import build_machine_header  # noqa: E402, I100
-from giwc_planner.contact import make_surface  # noqa: E402
+from giwc_planner.cones.giwc import compute_giwc, Giwc  # noqa: E402, I100
 from giwc_planner.exceptions import ConeError  # noqa: E402
-from giwc_planner.giwc import compute_giwc, Giwc  # noqa: E402
+from giwc_planner.geometry.contact import make_surface  # noqa: E402
+from giwc_planner.tools.benchmark import build_machine_header  # noqa: E402
 
 DEG = math.pi / 180.0
 #: Median time targets [s] by number of contacts.

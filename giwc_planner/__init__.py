@@ -16,17 +16,17 @@
 giwc_planner: GIWC-based CoM trajectory planning for multi-contact humanoid locomotion.
 
 The core (contacts, cones, schedule, optimizer, encoding, recording) is plain Python; only
-:mod:`giwc_planner.planner_node` imports rclpy.
+:mod:`giwc_planner.ros.planner_node` imports rclpy.
 """
 
-from .contact import ContactSurface, make_surface
+from .cones.cache import GiwcCache
+from .cones.giwc import compute_giwc, Giwc
 from .exceptions import (ConeError, ContactError, EncodingError, GiwcPlannerError,
                          InfeasibleStanceError, OcpFailed, ParameterError, ScenarioError)
-from .giwc import compute_giwc, Giwc
-from .giwc_cache import GiwcCache
-from .ocp import Plan
+from .geometry.contact import ContactSurface, make_surface
+from .geometry.schedule import compute_stance_schedule, ContactPhase, ContactSequence
+from .ocp.structure import Plan
 from .planner import Planner
-from .schedule import compute_stance_schedule, ContactPhase, ContactSequence
 from .settings import PlannerSettings
 
 __version__ = '0.1.0'

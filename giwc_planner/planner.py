@@ -27,17 +27,17 @@ from typing import Dict, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .checks import compute_contact_wrench, compute_height_band, find_static_com
+from .cones.cache import GiwcCache
+from .cones.giwc import compute_cone_distance
 from .exceptions import ContactError, InfeasibleStanceError, OcpFailed
-from .formulation import choose_formulation
-from .giwc import compute_cone_distance
-from .giwc_cache import GiwcCache
-from .ocp import OcpStructure, Plan
-from .ocp_data import build_ocp_data, compute_default_start
-from .ocp_solve import compute_margins, extract_trajectory, solve_ocp
-from .schedule import (compute_stance_schedule, ContactSequence, shrink_sequence, stance_surfaces,
-                       StanceSchedule)
+from .geometry.schedule import (compute_stance_schedule, ContactSequence, shrink_sequence,
+                                stance_surfaces, StanceSchedule)
+from .ocp.data import build_ocp_data, compute_default_start
+from .ocp.formulation import choose_formulation
+from .ocp.solve import compute_margins, extract_trajectory, solve_ocp
+from .ocp.structure import OcpStructure, Plan
 from .settings import DEFAULTS, PlannerSettings
+from .verify.contact_forces import compute_contact_wrench, compute_height_band, find_static_com
 
 #: Problem structures kept (each holds a compiled IPOPT problem).
 STRUCTURE_CAPACITY = 8

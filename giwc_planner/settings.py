@@ -31,7 +31,7 @@ from .exceptions import ParameterError
 #: Constraint formulations of the optimal control problem.
 FORMULATIONS = ('face', 'contact_wrench', 'span')
 #: Values of the ``formulation`` parameter: a formulation, or ``'auto'`` to choose one per
-#: sequence (:func:`giwc_planner.formulation.choose_formulation`).
+#: sequence (:func:`giwc_planner.ocp.formulation.choose_formulation`).
 FORMULATION_CHOICES = ('auto',) + FORMULATIONS
 #: IPOPT's values of ``alpha_for_y`` (step size of the constraint multipliers).
 ALPHA_FOR_Y_CHOICES = ('primal', 'bound-mult', 'min', 'max', 'full', 'min-dual-infeas',
@@ -76,7 +76,7 @@ class PlannerSettings:
         Fraction of every friction coefficient kept in reserve [-]: the problem uses
         ``mu (1 - friction_margin)``.
     cone_arithmetic : str
-        ``'auto'``, ``'float'`` or ``'exact'`` (see :func:`giwc_planner.giwc.compute_giwc`).
+        ``'auto'``, ``'float'`` or ``'exact'`` (see :func:`giwc_planner.cones.giwc.compute_giwc`).
     max_surfaces : int
         Largest number of surfaces accepted in one sequence.
     max_steps : int
@@ -96,7 +96,7 @@ class PlannerSettings:
         IPOPT barrier update, ``'monotone'`` or ``'adaptive'``.
     mu_init : float
         IPOPT's initial barrier parameter (IPOPT's default is 0.1). The initial guess is
-        the problem without its contact rows (:mod:`giwc_planner.initial_guess`), close to
+        the problem without its contact rows (:mod:`giwc_planner.ocp.initial_guess`), close to
         the optimum, so a smaller start saves barrier iterations: 1e-2 takes 2 to 5 fewer
         iterations on 6 of the 9 scenarios and none more.
     min_refinement_steps : int

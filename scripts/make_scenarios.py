@@ -29,9 +29,9 @@ from typing import List, Sequence, Tuple
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from giwc_planner.contact import make_surface  # noqa: E402
-from giwc_planner.scenarios import dump_scenario, Scenario  # noqa: E402
-from giwc_planner.schedule import ContactPhase, ContactSequence  # noqa: E402
+from giwc_planner.formats.scenarios import dump_scenario, Scenario  # noqa: E402
+from giwc_planner.geometry.contact import make_surface  # noqa: E402
+from giwc_planner.geometry.schedule import ContactPhase, ContactSequence  # noqa: E402
 
 OUTPUT_DIR = REPO / 'config' / 'scenarios'
 

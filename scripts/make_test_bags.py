@@ -31,9 +31,9 @@ from typing import List, Optional
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from giwc_planner.messages import encode_sequence_messages  # noqa: E402
-from giwc_planner.scenarios import load_scenario  # noqa: E402
-from giwc_planner.topic_recorder import TopicRecorder  # noqa: E402
+from giwc_planner.formats.scenarios import load_scenario  # noqa: E402
+from giwc_planner.ros.messages import encode_sequence_messages  # noqa: E402
+from giwc_planner.ros.topic_recorder import TopicRecorder  # noqa: E402
 
 #: Scenarios written by default, in stamp order.
 SCENARIOS = ('flat_straight', 'oblique', 'stairs', 'wall_climb', 'box')

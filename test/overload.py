@@ -24,9 +24,9 @@ from dataclasses import asdict, dataclass, field
 import time
 from typing import Dict, List
 
-from giwc_planner.contact import make_surface
-from giwc_planner.messages import encode_sequence_messages
-from giwc_planner.schedule import ContactPhase, ContactSequence
+from giwc_planner.geometry.contact import make_surface
+from giwc_planner.geometry.schedule import ContactPhase, ContactSequence
+from giwc_planner.ros.messages import encode_sequence_messages
 import psutil
 from ros_harness import Client, NodeProcess
 

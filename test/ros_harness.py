@@ -34,11 +34,11 @@ from typing import Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
-from giwc_planner.encoding import SLOT_STAMP_NANOSEC, SLOT_STAMP_SEC
-from giwc_planner.messages import ns_to_stamp, stamp_to_ns
-from giwc_planner.plan_messages import status_values
-from giwc_planner.planner_node import LATCHED_QOS, MESSAGE_TYPES, RELIABLE_QOS
-from giwc_planner.stamps import split_stamp
+from giwc_planner.formats.encoding import SLOT_STAMP_NANOSEC, SLOT_STAMP_SEC
+from giwc_planner.formats.stamps import split_stamp
+from giwc_planner.ros.messages import ns_to_stamp, stamp_to_ns
+from giwc_planner.ros.plan_messages import status_values
+from giwc_planner.ros.planner_node import LATCHED_QOS, MESSAGE_TYPES, RELIABLE_QOS
 from mcap.reader import make_reader
 from nav_msgs.msg import Odometry, Path as PathMsg
 import rclpy
@@ -136,7 +136,7 @@ class NodeProcess:
     def start(self) -> 'NodeProcess':
         """Start the node process."""
         self.work_dir.mkdir(parents=True, exist_ok=True)
-        command = [sys.executable, '-m', 'giwc_planner.planner_node', '--ros-args']
+        command = [sys.executable, '-m', 'giwc_planner.ros.planner_node', '--ros-args']
         for name, value in self.parameters.items():
             command += ['-p', f'{name}:={parameter_text(value)}']
         self._log = open(self.log_path, 'ab')

@@ -17,18 +17,19 @@ The optimizer on the seed's scenarios, checked independently of the constraints 
 
 Each plan must converge and meet its boundary conditions and height band, and the contact
 wrench of every step must be realizable by friction-pyramid vertex forces, as decided by
-the separate LP of :mod:`giwc_planner.checks` (not by the face matrix of the solve).
+the separate LP of :mod:`giwc_planner.verify.contact_forces` (not by the face matrix of the solve).
 """
 
-from giwc_planner.checks import check_trajectory, compute_height_band
-from giwc_planner.contact import make_surface
+from giwc_planner.cones.giwc import compute_giwc
 from giwc_planner.exceptions import ContactError, InfeasibleStanceError, OcpFailed
-from giwc_planner.formulation import choose_formulation, is_force_closure, is_force_pointed
-from giwc_planner.giwc import compute_giwc
+from giwc_planner.formats.scenarios import list_scenarios, load_scenario
+from giwc_planner.geometry.contact import make_surface
+from giwc_planner.geometry.schedule import (ContactPhase, ContactSequence, shrink_sequence,
+                                            stance_surfaces)
+from giwc_planner.ocp.formulation import choose_formulation, is_force_closure, is_force_pointed
 from giwc_planner.planner import Planner
-from giwc_planner.scenarios import list_scenarios, load_scenario
-from giwc_planner.schedule import ContactPhase, ContactSequence, shrink_sequence, stance_surfaces
 from giwc_planner.settings import DEFAULTS, FORMULATIONS
+from giwc_planner.verify.contact_forces import check_trajectory, compute_height_band
 import numpy as np
 import pytest
 

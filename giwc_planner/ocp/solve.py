@@ -1,0 +1,202 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Solving one CoM problem instance with IPOPT, and reading the answer.
+
+:func:`solve_ocp` runs the solver (cold or warm-started), turns IPOPT's failures into an
+:class:`~giwc_planner.exceptions.OcpFailed` naming the worst-violated constraint family,
+step and stance, and never returns an iterate that violates a constraint beyond the
+accepted tolerance; :func:`extract_trajectory` and :func:`compute_margins` read the plan.
+"""
+
+from typing import Dict, Optional, Tuple
+
+import numpy as np
+
+from .data import OcpData
+from .derivatives import DecisionLayout
+from .structure import CONTACT_VARIABLES, OcpStructure
+from ..exceptions import OcpFailed
+from ..geometry.schedule import StanceSchedule
+from ..settings import PlannerSettings
+
+
+def _classify_failure(return_status: str) -> str:
+    """Map IPOPT's return status to one word."""
+    if 'Infeasible' in return_status:
+        return 'infeasible'
+    if 'Time' in return_status:
+        return 'time_limit'
+    if 'Iterations' in return_status:
+        return 'max_iterations'
+    return 'solver_error'
+
+
+def _locate_worst(structure: OcpStructure, data: OcpData, x: np.ndarray, g: np.ndarray,
+                  schedule: StanceSchedule) -> Dict:
+    """Return the worst-violated constraint family, step and stance of an iterate."""
+    worst = {'family': 'none', 'step': -1, 'stance': -1, 'violation': 0.0}
+    bound_violation = np.maximum(data.lbx - x, x - data.ubx)
+    index = int(np.argmax(bound_violation))
+    if bound_violation[index] > 0.0:
+        num_state = 3 * (schedule.num_steps + 1)
+        step = (index % num_state) // 3 if index < 2 * num_state else -1
+        boundary = step in (0, schedule.num_steps)
+        worst.update(family='boundary' if boundary else 'height', step=step,
+                     violation=float(bound_violation[index]))
+    row_violation = np.maximum(data.lbg - g, g - data.ubg)
+    offset = 0
+    for family, row_steps in structure.families:
+        block = row_violation[offset:offset + len(row_steps)]
+        if len(block) and block.max() > worst['violation']:
+            local = int(np.argmax(block))
+            worst.update(family=family, step=int(row_steps[local]),
+                         violation=float(block[local]))
+        offset += len(row_steps)
+    if worst['step'] >= 0:
+        worst['stance'] = int(schedule.stance_of_step[min(worst['step'], schedule.num_steps)])
+    return worst
+
+
+def solve_ocp(structure: OcpStructure, data: OcpData, schedule: StanceSchedule,
+              settings: PlannerSettings, warm_start: Optional[Dict[str, np.ndarray]] = None
+              ) -> Tuple[Dict[str, np.ndarray], Dict]:
+    """
+    Run IPOPT on one instance and check its answer.
+
+    Parameters
+    ----------
+    structure : OcpStructure
+        The problem.
+    data : OcpData
+        Its numbers.
+    schedule : StanceSchedule
+        The stance schedule (for failure reports).
+    settings : PlannerSettings
+        For the accepted constraint violation.
+    warm_start : dict, optional
+        ``x``, ``lam_x``, ``lam_g`` of a previous solve of the same structure.
+
+    Returns
+    -------
+    tuple
+        The solution (``x``, ``g``, ``lam_x``, ``lam_g``) and CasADi's stats.
+
+    Raises
+    ------
+    OcpFailed
+        If IPOPT did not succeed or the iterate violates a constraint by more than
+        ``settings.constraint_tolerance``.
+
+    """
+    arguments = {'p': data.p, 'lbx': data.lbx, 'ubx': data.ubx, 'lbg': data.lbg,
+                 'ubg': data.ubg, 'x0': data.x0}
+    solver = structure.solver
+    if warm_start is not None and len(warm_start['x']) == structure.num_x:
+        arguments.update(x0=warm_start['x'], lam_x0=warm_start['lam_x'],
+                         lam_g0=warm_start['lam_g'])
+        solver = structure.warm_solver
+    try:
+        result = solver(**arguments)
+    except RuntimeError as err:
+        raise OcpFailed(f'IPOPT raised: {err}', 'solver_error') from err
+    stats = dict(solver.stats())
+    solution = {key: np.array(result[key]).ravel() for key in ('x', 'g', 'lam_x', 'lam_g')}
+    return_status = str(stats.get('return_status', ''))
+    worst = _locate_worst(structure, data, solution['x'], solution['g'], schedule)
+    if not stats.get('success', False):
+        status = _classify_failure(return_status)
+        raise OcpFailed(
+            f'IPOPT failed ({return_status}) after {stats.get("iter_count", 0)} iterations; '
+            f'worst constraint: {worst["family"]} at step {worst["step"]} '
+            f'(stance {worst["stance"]}), violation {worst["violation"]:.3g}',
+            status, return_status, stats, worst)
+    if worst['violation'] > settings.constraint_tolerance:
+        raise OcpFailed(
+            f'IPOPT reported {return_status} but {worst["family"]} is violated by '
+            f'{worst["violation"]:.3g} at step {worst["step"]}', 'not_verified',
+            return_status, stats, worst)
+    stats['max_violation'] = max(worst['violation'], 0.0)
+    return solution, stats
+
+
+def compute_margins(structure: OcpStructure, data: OcpData, solution: Dict[str, np.ndarray],
+                    schedule: StanceSchedule, settings: PlannerSettings) -> np.ndarray:
+    """
+    Return the GIWC margin of each step, in body weights, shape (N + 1,).
+
+    ``'face'``: ``-max_i u_i . w_gi / (m |g|)`` over the stance's unit face rows, the
+    distance of the normalized wrench to the nearest face (``inf`` for a stance whose cone
+    is all of R^6). Per-contact formulations: the smallest such margin over the active contacts'
+    own wrenches (``'span'``: of the wrenches their generator weights add up to).
+    """
+    n = schedule.num_steps
+    x = solution['x']
+    positions, _, accelerations = extract_trajectory(solution, structure.layout, settings.dt)
+    gravity = np.array(settings.gravity)
+    forces = (gravity - accelerations) / settings.gravity_norm
+    wrenches = np.hstack([forces, np.cross(positions, forces)])
+    margins = np.full(n + 1, np.inf)
+    if structure.formulation == 'face':
+        for k in range(n + 1):
+            if len(data.unit_faces[k]):
+                margins[k] = -np.max(data.unit_faces[k] @ wrenches[k])
+        return margins
+    slots = structure.width
+    per_slot = CONTACT_VARIABLES[structure.formulation]
+    contact = x[structure.layout.offsets[3]:].reshape(n + 1, slots, per_slot)
+    # Every active (step, contact) pair at once: its wrench at the surface center, then
+    # its unit face rows on it.
+    pairs = [(k, j) for k in range(n + 1) for j in range(len(data.local_spans[k]))]
+    if pairs:
+        steps, slots_used = np.array(pairs).T
+        spans = np.stack([data.local_spans[k][j] for k, j in pairs])  # (P, 6, per_slot)
+        rows = np.stack([data.unit_faces[k][:, 6 * j:6 * j + 6] for k, j in pairs])
+        local = np.einsum('pab,pb->pa', spans, contact[steps, slots_used])
+        pair_margins = -np.max(np.einsum('pra,pa->pr', rows, local), axis=1)
+        np.minimum.at(margins, steps, pair_margins)
+    return margins
+
+
+def extract_trajectory(solution: Dict[str, np.ndarray], layout: DecisionLayout, dt: float
+                       ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    Split a solution vector into positions, velocities and accelerations.
+
+    Parameters
+    ----------
+    solution : dict
+        ``x`` of the solve.
+    layout : DecisionLayout
+        The structure's decision vector.
+    dt : float
+        Time step [s]: with ``u`` substituted, the accelerations are
+        ``(v_{k+1} - v_k) / dt``.
+
+    Returns
+    -------
+    tuple of np.ndarray
+        Each shape (N + 1, 3); the last acceleration is 0.
+
+    """
+    n = layout.num_steps
+    x = solution['x']
+    p0, v0, u0, _ = layout.offsets
+    positions = x[p0:v0].reshape(n + 1, 3)
+    velocities = x[v0:v0 + 3 * (n + 1)].reshape(n + 1, 3)
+    accelerations = x[u0:u0 + 3 * n].reshape(n, 3) if layout.explicit_acceleration \
+        else np.diff(velocities, axis=0) / dt
+    accelerations = np.vstack([accelerations, np.zeros((1, 3))])
+    return positions, velocities, accelerations

@@ -1,0 +1,297 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``giwc-bench --latency``: message-in to ``com_path``-out latency through ``planner_node``.
+
+One ``planner_node`` subprocess per formulation, recording setting and set of scenario
+planner overrides, on a random ``ROS_DOMAIN_ID`` in 100-199 with
+``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (discovery wait bounded, every node stopped by
+process group). An in-process rclpy client publishes each scenario's sequence with fresh
+stamps, one at a time, and times the ``com_path`` arrivals against the ``plan_time_s`` the
+node reports: the overhead is transport, pairing, decoding and, with recording on, MCAP.
+rclpy and the message packages are imported only when the client starts.
+"""
+
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from typing import Dict, List, Optional
+
+import numpy as np
+
+from ..formats.scenarios import load_scenario
+
+#: Latency overhead target (latency - node plan time) [s].
+LATENCY_OVERHEAD_TARGET_S = 0.03
+#: Planning frame of the latency messages (the node's default ``frame_id``).
+FRAME_ID = 'world'
+PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def format_ms(value: Optional[float]) -> str:
+    """Return seconds as milliseconds with one decimal, ``'-'`` for None."""
+    return '-' if value is None else f'{1e3 * value:.1f}'
+
+
+def _ros_value(value) -> str:
+    """Return a planner override as a ``-p name:=value`` value string."""
+    if isinstance(value, (list, tuple)):
+        return '[' + ','.join(_ros_value(v) for v in value) + ']'
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+class _LatencyClient:
+    """An in-process rclpy client: publishes sequences, times ``com_path`` arrivals."""
+
+    def __init__(self):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from geometry_msgs.msg import PoseArray
+        from nav_msgs.msg import Path
+        from std_msgs.msg import Float64MultiArray
+        from diagnostic_msgs.msg import DiagnosticArray
+        from ..ros.planner_node import LATCHED_QOS, RELIABLE_QOS
+        self._rclpy = rclpy
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node('giwc_bench_client', context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.poses = self.node.create_publisher(PoseArray, 'contact_sequence', RELIABLE_QOS)
+        self.dims = self.node.create_publisher(Float64MultiArray, 'contact_sequence/dims',
+                                               RELIABLE_QOS)
+        self.path_times: List[float] = []
+        self.statuses: List[Dict[str, str]] = []
+        self.path_subscription = self.node.create_subscription(
+            Path, 'com_path', self._path_callback, LATCHED_QOS)
+        self.status_subscription = self.node.create_subscription(
+            DiagnosticArray, 'planner_status', self._status_callback, RELIABLE_QOS)
+
+    def _path_callback(self, message):
+        self.path_times.append(time.perf_counter())
+
+    def _status_callback(self, message):
+        from ..ros.plan_messages import status_values
+        self.statuses.append(status_values(message))
+
+    def spin(self, seconds: float):
+        """Process callbacks for ``seconds``."""
+        end = time.perf_counter() + seconds
+        while time.perf_counter() < end:
+            self.executor.spin_once(timeout_sec=min(0.01, max(end - time.perf_counter(), 0)))
+
+    def wait_for_node(self, process: subprocess.Popen, timeout_s: float) -> float:
+        """
+        Wait until the node's inputs and outputs are matched; return the time it took.
+
+        Raises
+        ------
+        RuntimeError
+            If the node exits or is not discovered within ``timeout_s``.
+
+        """
+        start = time.perf_counter()
+        while time.perf_counter() - start < timeout_s:
+            if process.poll() is not None:
+                raise RuntimeError(f'planner_node exited with {process.returncode} before '
+                                   'it was discovered')
+            # Matched endpoints on both sides (not just graph entries): until the node's
+            # com_path writer matched our reader, a plan arrives only later, as latched data.
+            if self.poses.get_subscription_count() >= 1 \
+                    and self.dims.get_subscription_count() >= 1 \
+                    and self.path_subscription.get_publisher_count() >= 1 \
+                    and self.status_subscription.get_publisher_count() >= 1:
+                self.spin(0.5)  # let the reverse direction match as well
+                return time.perf_counter() - start
+            self.spin(0.05)
+        raise RuntimeError(f'planner_node not discovered within {timeout_s:.0f} s')
+
+    def measure(self, sequence, timeout_s: float) -> Dict[str, object]:
+        """Publish one sequence with a fresh stamp; time until its ``com_path`` arrives."""
+        from ..ros.messages import encode_sequence_messages
+        stamp_ns = time.time_ns()
+        poses, dims = encode_sequence_messages(sequence, stamp_ns, FRAME_ID)
+        paths_before = len(self.path_times)
+        statuses_before = len(self.statuses)
+        sent = time.perf_counter()
+        self.poses.publish(poses)
+        self.dims.publish(dims)
+        while time.perf_counter() - sent < timeout_s:
+            self.executor.spin_once(timeout_sec=0.01)
+            for values in self.statuses[statuses_before:]:
+                if values.get('sequence_stamp') != str(stamp_ns):
+                    continue
+                event = values.get('event')
+                if event in ('failed', 'rejected', 'superseded', 'coalesced'):
+                    return {'ok': False, 'error': f'{event}: {values.get("message", "")}'}
+                if event == 'planned' and len(self.path_times) > paths_before:
+                    latency = self.path_times[paths_before] - sent
+                    plan_time = float(values['plan_time_s'])
+                    return {'ok': True, 'latency_s': latency, 'plan_time_s': plan_time,
+                            'overhead_s': latency - plan_time,
+                            'solve_time_s': float(values.get('solve_time_s', 'nan')),
+                            'iterations': int(values.get('iterations', 0))}
+        return {'ok': False, 'error': f'no com_path within {timeout_s:.0f} s'}
+
+    def close(self):
+        """Destroy the client node and shut its context down."""
+        self.node.destroy_node()
+        self._rclpy.shutdown(context=self.context)
+
+
+def _start_node(formulation: str, record: bool, overrides: Dict[str, object],
+                record_dir: str, log_path: str) -> subprocess.Popen:
+    """Start planner_node in its own session with the given parameters."""
+    arguments = [sys.executable, '-m', 'giwc_planner.ros.planner_node', '--ros-args',
+                 '-p', f'formulation:={formulation}', '-p', f'record:={_ros_value(record)}',
+                 '-p', f'record_dir:={record_dir}']
+    for name, value in sorted(overrides.items()):
+        arguments += ['-p', f'{name}:={_ros_value(value)}']
+    environment = dict(os.environ)
+    environment['PYTHONPATH'] = os.pathsep.join(
+        [PACKAGE_ROOT] + ([environment['PYTHONPATH']] if environment.get('PYTHONPATH') else []))
+    with open(log_path, 'w', encoding='utf-8') as log:
+        return subprocess.Popen(arguments, env=environment, stdout=log,
+                                stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def _stop_node(process: subprocess.Popen) -> Optional[int]:
+    """Stop planner_node with SIGINT to its process group, SIGKILL after 10 s."""
+    if process.poll() is None:
+        try:
+            os.killpg(process.pid, signal.SIGINT)
+            return process.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    return process.wait()
+
+
+def _tail(path: str, lines: int = 5) -> str:
+    try:
+        with open(path, encoding='utf-8', errors='replace') as log:
+            return ' | '.join(log.read().strip().splitlines()[-lines:])
+    except OSError as err:
+        return f'(no log: {err})'
+
+
+def run_latency(scenarios: List[str], formulations: List[str], repeats: int,
+                discovery_timeout_s: float, plan_timeout_s: float,
+                offline_rows: List[Dict[str, object]]) -> List[Dict[str, object]]:
+    """
+    Measure message-in to ``com_path``-out latency through a planner_node subprocess.
+
+    One node runs per formulation, recording setting and set of scenario planner
+    overrides; each scenario's sequence is published ``repeats`` times with fresh stamps.
+
+    Returns
+    -------
+    list of dict
+        One row per scenario, formulation and recording setting.
+
+    """
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ['ROS_DOMAIN_ID'] = str(random.randint(100, 199))
+    offline = {(row['scenario'], row['formulation']): row for row in offline_rows}
+    groups: Dict[str, List] = {}
+    for name in scenarios:
+        scenario = load_scenario(name)
+        key = json.dumps(scenario.planner_overrides, sort_keys=True)
+        groups.setdefault(key, []).append(scenario)
+    client = _LatencyClient()
+    rows = []
+    work_dir = tempfile.mkdtemp(prefix='giwc_bench_latency_')
+    try:
+        for formulation in formulations:
+            for record in (False, True):
+                for key, members in groups.items():
+                    rows += _run_latency_group(client, formulation, record, json.loads(key),
+                                               members, repeats, discovery_timeout_s,
+                                               plan_timeout_s, work_dir, offline)
+    finally:
+        client.close()
+    return rows
+
+
+def _run_latency_group(client, formulation, record, overrides, members, repeats,
+                       discovery_timeout_s, plan_timeout_s, work_dir, offline):
+    """Run one node and measure every scenario of one override group."""
+    label = f'{formulation}_{"rec" if record else "norec"}_{len(os.listdir(work_dir))}'
+    log_path = os.path.join(work_dir, label + '.log')
+    process = _start_node(formulation, record, overrides, os.path.join(work_dir, label),
+                          log_path)
+    rows = []
+    try:
+        discovery = client.wait_for_node(process, discovery_timeout_s)
+        for scenario in members:
+            runs = [client.measure(scenario.sequence, plan_timeout_s) for _ in range(repeats)]
+            ok = [run for run in runs if run['ok']]
+            row = {'scenario': scenario.name, 'formulation': formulation, 'record': record,
+                   'discovery_s': discovery, 'runs': runs, 'ok_runs': len(ok)}
+            for key in ('latency_s', 'plan_time_s', 'overhead_s', 'solve_time_s'):
+                row[key] = float(np.median([run[key] for run in ok])) if ok else None
+            row['first_latency_s'] = ok[0]['latency_s'] if ok and runs[0]['ok'] else None
+            row['max_overhead_s'] = max((run['overhead_s'] for run in ok), default=None)
+            errors = sorted({run['error'] for run in runs if not run['ok']})
+            if errors:
+                row['errors'] = errors
+            reference = offline.get((scenario.name, formulation))
+            if reference is not None:
+                row['offline_cold_s'] = reference['cold']['median_s']
+                row['offline_warm_s'] = reference['warm']['median_s']
+            row['verdict'] = 'PASS' if ok and len(ok) == len(runs) \
+                and row['overhead_s'] < LATENCY_OVERHEAD_TARGET_S else 'MISS'
+            rows.append(row)
+    except RuntimeError as err:
+        for scenario in members:
+            rows.append({'scenario': scenario.name, 'formulation': formulation,
+                         'record': record, 'ok_runs': 0, 'verdict': 'MISS',
+                         'errors': [f'{err}; node log: {_tail(log_path)}']})
+    finally:
+        code = _stop_node(process)
+        for row in rows:
+            row['node_exit_code'] = code
+    return rows
+
+
+def format_latency_table(rows: List[Dict[str, object]]) -> str:
+    """Return the latency results as a fixed-width text table."""
+    lines = [f'{"scenario":19s} {"formulation":14s} {"rec":>3s} {"ok":>5s} '
+             f'{"first ms":>8s} {"latency ms":>10s} {"node plan ms":>12s} '
+             f'{"overhead ms":>11s} {"max ovh ms":>10s} {"offline warm":>12s} '
+             f'{"<30ms":>5s}']
+    for row in rows:
+        runs = len(row.get('runs', [])) or '-'
+        lines.append(
+            f'{row["scenario"]:19s} {row["formulation"]:14s} '
+            f'{"on" if row["record"] else "off":>3s} {row["ok_runs"]}/{runs!s:<3s} '
+            f'{format_ms(row.get("first_latency_s")):>8s} {format_ms(row.get("latency_s")):>10s} '
+            f'{format_ms(row.get("plan_time_s")):>12s} {format_ms(row.get("overhead_s")):>11s} '
+            f'{format_ms(row.get("max_overhead_s")):>10s} '
+            f'{format_ms(row.get("offline_warm_s")):>12s} '
+            f'{row["verdict"]:>5s}')
+        for error in row.get('errors', []):
+            lines.append(f'    failure: {error[:200]}')
+    return '\n'.join(lines)
