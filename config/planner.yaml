@@ -10,7 +10,7 @@ planner_node:
     dt: 0.1                         # [s] explicit Euler step
     height_bounds: [0.4, 0.7]       # [m] CoM height band above the lowest active contact
     nominal_height: 0.7             # [m] default start height above the lowest contact
-    formulation: auto               # auto (face or span, per sequence) | face | contact_wrench | span
+    formulation: auto               # auto (span, no row at force closure) | face | contact_wrench | span
     positive_velocity_axis: [0.0, 0.0, 0.0]  # zero: none; else v . axis >= 0 every step
     allow_flight: false
     cop_margin: 0.0                 # [m] CoP kept this far from every contact edge
@@ -32,7 +32,11 @@ planner_node:
     mumps_pivot_order: 0            # 0 AMD (fastest here), 6 QAMD, 7 automatic (default)
     mumps_scaling: 0                # 0 none (the problem is scaled), 77 automatic (default)
     mumps_permuting_scaling: 0      # 0 none (1.1-1.8x faster here), 7 automatic (default)
+    expect_infeasible_problem: true # detect infeasible problems early (IPOPT's default: no)
     warm_start: true
+    # Independent contact-force check of every step before a plan is published
+    verify: true
+    verify_tolerance: 1.0e-6        # [body weights] largest residual accepted, (0, 0.1]
     # Node only
     frame_id: world                 # planning frame: incoming PoseArrays must use it
     record: true                    # record every run to MCAP

@@ -25,7 +25,7 @@ from .exceptions import (ConeError, ContactError, EncodingError, GiwcPlannerErro
                          InfeasibleStanceError, OcpFailed, ParameterError, ScenarioError)
 from .geometry.contact import ContactSurface, make_surface
 from .geometry.schedule import compute_stance_schedule, ContactPhase, ContactSequence
-from .ocp.structure import Plan
+from .plan import Plan
 from .planner import Planner
 from .settings import PlannerSettings
 

@@ -13,17 +13,19 @@
 # limitations under the License.
 
 """
-The planner: contact sequence in, verified CoM plan out.
+The planner: contact sequence in, checked CoM plan out.
 
-:class:`Planner` ties the pieces together and keeps what is worth keeping between calls:
-the per-stance GIWC cache, one CasADi problem per shape, and the last solution of each
-shape for warm starts. It holds no ROS state, so the CLI, the benchmark and the node use it
-the same way.
+:class:`Planner` ties the pipeline together (schedule, stance data of the formulation, problem
+structure, data, solve, margins, independent check) and keeps what is worth keeping between
+calls: the per-stance GIWC cache, one CasADi problem per shape, and the last solution of
+each shape for warm starts. It holds no ROS state, so the CLI, the benchmark and the node
+use it the same way.
 """
 
 from collections import OrderedDict
+from dataclasses import replace
 import time
-from typing import Dict, Optional, Sequence, Tuple
+from typing import Dict, Optional, Sequence
 
 import numpy as np
 
@@ -32,12 +34,15 @@ from .cones.giwc import compute_cone_distance
 from .exceptions import ContactError, InfeasibleStanceError, OcpFailed
 from .geometry.schedule import (compute_stance_schedule, ContactSequence, shrink_sequence,
                                 stance_surfaces, StanceSchedule)
-from .ocp.data import build_ocp_data, compute_default_start
-from .ocp.formulation import choose_formulation
+from .ocp.data import build_ocp_data, compute_default_start, compute_height_floor
+from .ocp.force_relaxation import is_reachable_by_forces
+from .ocp.formulations import Formulation, make_formulation, Shape
 from .ocp.solve import compute_margins, extract_trajectory, solve_ocp
-from .ocp.structure import OcpStructure, Plan
+from .ocp.static_balance import compute_height_band, compute_static_wrench, find_static_com
+from .ocp.structure import make_structure_key, OcpStructure
+from .plan import Plan
 from .settings import DEFAULTS, PlannerSettings
-from .verify.contact_forces import compute_contact_wrench, compute_height_band, find_static_com
+from .verify.contact_forces import check_plan
 
 #: Problem structures kept (each holds a compiled IPOPT problem).
 STRUCTURE_CAPACITY = 8
@@ -45,6 +50,8 @@ STRUCTURE_CAPACITY = 8
 GOAL_TOLERANCE = 1e-6
 #: Stances whose static feasibility is remembered.
 STATIC_CAPACITY = 1024
+#: A start or goal this far [m] outside its height band still counts as inside (rounding).
+BAND_TOLERANCE = 1e-9
 
 
 class Planner:
@@ -60,6 +67,7 @@ class Planner:
 
     def __init__(self, settings: PlannerSettings = DEFAULTS):
         self.settings = settings
+        self.formulation = make_formulation(settings.formulation)
         self.cones = GiwcCache(arithmetic=settings.cone_arithmetic)
         self._structures: 'OrderedDict[tuple, OcpStructure]' = OrderedDict()
         self._warm: Dict[tuple, Dict[str, np.ndarray]] = {}
@@ -73,6 +81,7 @@ class Planner:
         self._warm.clear()
         self._static.clear()
         self.settings = settings
+        self.formulation = make_formulation(settings.formulation)
 
     def compute_schedule(self, sequence: ContactSequence) -> StanceSchedule:
         """Sample the sequence on the planner's time grid, enforcing the planner's limits."""
@@ -135,8 +144,7 @@ class Planner:
         """
         index = len(schedule.stances) - 1
         surfaces = stance_surfaces(sequence, schedule.stances[index])
-        wrench = compute_contact_wrench(sequence.goal, np.zeros(3), self.settings.mass,
-                                        self.settings.gravity)
+        wrench = compute_static_wrench(sequence.goal, self.settings.mass, self.settings.gravity)
         residual = compute_cone_distance(surfaces, wrench)
         if residual > GOAL_TOLERANCE:
             self.check_static(sequence, schedule, [index])  # the more basic reason first
@@ -145,15 +153,57 @@ class Planner:
                 f'of the final stance {index} (relative distance to its contact wrench cone '
                 f'{residual:.3g}): the robot could not stand there', index, 'goal_not_static')
 
+    def check_start(self, sequence: ContactSequence, schedule: StanceSchedule,
+                    start: np.ndarray, start_velocity: np.ndarray):
+        """
+        Reject a start outside the first step's height band, or a goal outside the last's.
+
+        Raises
+        ------
+        InfeasibleStanceError
+            With reason ``'start_out_of_band'`` or ``'goal_out_of_band'`` and the numbers.
+
+        """
+        floors = compute_height_floor(sequence, schedule)
+        low, high = self.settings.height_bounds
+        for name, point, step in (('start', start, 0), ('goal', sequence.goal,
+                                                        schedule.num_steps)):
+            z_min, z_max = floors[step] + low, floors[step] + high
+            if not z_min - BAND_TOLERANCE <= float(point[2]) <= z_max + BAND_TOLERANCE:
+                raise InfeasibleStanceError(
+                    f'the {name} height {float(point[2]):.3f} m is outside the CoM height '
+                    f'band [{z_min:.3f}, {z_max:.3f}] m of step {step} (height_bounds '
+                    f'[{low:g}, {high:g}] m above the lowest contact, at '
+                    f'{floors[step]:.3f} m)', int(schedule.stance_of_step[step]),
+                    f'{name}_out_of_band')
+        if not np.all(np.isfinite(start_velocity)):
+            raise ContactError(f'the start velocity {start_velocity.tolist()} is not finite')
+
     def _explain_failure(self, sequence: ContactSequence, schedule: StanceSchedule,
-                         failure: OcpFailed):
-        """Name a statically impossible stance as the likely cause of a failed solve."""
+                         failure: OcpFailed, start: np.ndarray, start_velocity: np.ndarray):
+        """
+        Name the likely cause of a failed solve.
+
+        A statically impossible stance first; then, for an infeasible problem, the
+        torque-free relaxation (:mod:`giwc_planner.ocp.force_relaxation`): if even forces
+        alone cannot carry the CoM to the goal in time, the failure is ``'unreachable'``.
+        """
         try:
             self.check_static(sequence, schedule)
         except InfeasibleStanceError as culprit:
             raise InfeasibleStanceError(
                 f'{culprit}; IPOPT: {failure.return_status}', culprit.stance_index,
                 culprit.reason) from failure
+        settings = self.settings
+        if failure.status == 'infeasible' and not is_reachable_by_forces(
+                sequence, schedule, settings.dt, settings.gravity,
+                compute_height_floor(sequence, schedule), settings.height_bounds, start,
+                start_velocity):
+            raise OcpFailed(
+                'no trajectory exists: even without torque limits the contact forces '
+                '(friction) cannot carry the CoM from the start to the goal in the time the '
+                f'schedule gives, at rest at the end ({failure})', 'unreachable',
+                failure.return_status, failure.stats, failure.worst) from failure
 
     def _is_statically_feasible(self, surfaces, z_min: float, z_max: float) -> bool:
         """Run (or recall) the static-equilibrium LP; the answer is translation invariant."""
@@ -170,23 +220,14 @@ class Planner:
                 self._static.popitem(last=False)
         return feasible
 
-    def resolve_formulation(self, sequence: ContactSequence, schedule: StanceSchedule) -> str:
-        """Return the formulation to use: the setting, or the choice for ``'auto'``."""
-        if self.settings.formulation != 'auto':
-            return self.settings.formulation
-        return choose_formulation([stance_surfaces(sequence, stance)
-                                   for stance in schedule.stances], self.cones.get)
-
-    def _get_structure(self, num_steps: int, formulation: str, width: int,
-                       face_rows: Tuple[int, ...] = (),
-                       slot_counts: Tuple[int, ...] = ()) -> OcpStructure:
-        settings = self.settings
-        velocity_axis = settings.positive_velocity_axis is not None
-        key = (num_steps, formulation, width, face_rows, slot_counts, velocity_axis)
+    def _get_structure(self, num_steps: int, formulation: Formulation,
+                       shape: Shape) -> OcpStructure:
+        velocity_axis = self.settings.positive_velocity_axis is not None
+        key = make_structure_key(num_steps, formulation, shape, velocity_axis)
         structure = self._structures.get(key)
         if structure is None:
-            structure = OcpStructure(num_steps, formulation, width, velocity_axis,
-                                     settings, face_rows, slot_counts or None)
+            structure = OcpStructure(num_steps, formulation, shape, velocity_axis,
+                                     self.settings)
             self._structures[key] = structure
             while len(self._structures) > STRUCTURE_CAPACITY:
                 old_key, _ = self._structures.popitem(last=False)
@@ -194,6 +235,35 @@ class Planner:
         else:
             self._structures.move_to_end(key)
         return structure
+
+    def verify(self, sequence: ContactSequence, schedule: StanceSchedule, plan: Plan):
+        """
+        Check every step of a plan independently on the given (unshrunk) sequence.
+
+        Returns
+        -------
+        PlanCheck
+            The check; see :func:`giwc_planner.verify.contact_forces.check_plan`.
+
+        Raises
+        ------
+        OcpFailed
+            With status ``'verification'``, the step, stance and residual, if a step fails.
+
+        """
+        check = check_plan(sequence, schedule, plan.positions, plan.accelerations,
+                           self.settings.mass, self.settings.gravity,
+                           self.settings.verify_tolerance)
+        if not check.passed:
+            step = check.worst_step
+            raise OcpFailed(
+                f'the independent contact-force check fails at step {step} (t = '
+                f'{plan.times[step]:.2f} s, stance {check.worst_stance}): '
+                f'{check.max_residual:.3g} body weights missing (tolerance '
+                f'{check.tolerance:g})', 'verification', plan.return_status, {},
+                {'family': 'verification', 'step': step, 'stance': check.worst_stance,
+                 'violation': check.max_residual})
+        return check
 
     def plan(self, sequence: ContactSequence, start: Optional[np.ndarray] = None,
              start_velocity: Optional[np.ndarray] = None, warm_start: bool = True) -> Plan:
@@ -216,16 +286,19 @@ class Planner:
         Returns
         -------
         Plan
-            The converged, checked trajectory.
+            The converged trajectory; with ``settings.verify``, checked independently at
+            every step (:attr:`Plan.verification` is the largest residual).
 
         Raises
         ------
         ContactError, InfeasibleStanceError, ConeError, OcpFailed
-            With a message saying what and where.
+            With a message saying what and where (``OcpFailed`` with status
+            ``'verification'`` when the independent check fails).
 
         """
         settings = self.settings
         schedule = self.compute_schedule(sequence)
+        given = sequence
         # With safety margins every constraint below sees the shrunk contacts.
         sequence = shrink_sequence(sequence, settings.cop_margin, settings.friction_margin)
         self.check_goal(sequence, schedule)
@@ -236,46 +309,41 @@ class Planner:
         start = np.asarray(start, dtype=float)
         start_velocity = np.zeros(3) if start_velocity is None \
             else np.asarray(start_velocity, dtype=float)
-        formulation = self.resolve_formulation(sequence, schedule)
+        self.check_start(sequence, schedule, start, start_velocity)
+        formulation = self.formulation
         cone_start = time.perf_counter()
-        stance_faces, methods = None, []
-        if formulation == 'face':
-            cones = [self.cones.get(stance_surfaces(sequence, stance))
-                     for stance in schedule.stances]
-            stance_faces = [cone.faces for cone in cones]
-            methods = [cone.method for cone in cones]
-            face_rows = tuple(len(stance_faces[s]) for s in schedule.stance_of_step)
-            width = 0
-        else:
-            face_rows = ()
-            width = max(len(stance) for stance in schedule.stances)
-        slot_counts = tuple(schedule.num_contacts_at_step()) \
-            if formulation == 'contact_wrench' else ()
+        stance_data = formulation.compute_stance_data(
+            [stance_surfaces(sequence, stance) for stance in schedule.stances], self.cones)
         cone_time = time.perf_counter() - cone_start
+        shape = formulation.compute_shape(sequence, schedule, stance_data)
         build_start = time.perf_counter()
-        structure = self._get_structure(schedule.num_steps, formulation, width, face_rows,
-                                        slot_counts)
+        structure = self._get_structure(schedule.num_steps, formulation, shape)
         build_time = time.perf_counter() - build_start
         data = build_ocp_data(structure, sequence, schedule, settings, start, start_velocity,
-                              stance_faces)
+                              stance_data)
         warm = self._warm.get(structure.key()) if warm_start and settings.warm_start else None
         solve_start = time.perf_counter()
         try:
             solution, stats = solve_ocp(structure, data, schedule, settings, warm)
         except OcpFailed as failure:
-            self._explain_failure(sequence, schedule, failure)
+            self._explain_failure(sequence, schedule, failure, start, start_velocity)
             raise
         solve_time = time.perf_counter() - solve_start
         self._warm[structure.key()] = solution
         positions, velocities, accelerations = extract_trajectory(
             solution, structure.layout, settings.dt)
-        margins = compute_margins(structure, data, solution, schedule, settings)
-        return Plan(times=schedule.times, positions=positions, velocities=velocities,
+        margins = compute_margins(structure, data, solution, settings)
+        plan = Plan(times=schedule.times, positions=positions, velocities=velocities,
                     accelerations=accelerations, stance_of_step=schedule.stance_of_step,
                     num_contacts=schedule.num_contacts_at_step(), margins=margins,
-                    formulation=formulation, status='ok',
+                    formulation=formulation.reported_name(shape), status='ok',
                     return_status=str(stats.get('return_status', '')),
                     iterations=int(stats.get('iter_count', 0)), cone_time_s=cone_time,
                     build_time_s=build_time, solve_time_s=solve_time,
-                    max_violation=float(stats['max_violation']), cone_methods=methods,
-                    solution=solution)
+                    max_violation=float(stats['max_violation']),
+                    cone_methods=list(stance_data.get('methods', [])), solution=solution)
+        if settings.verify:
+            check = self.verify(given, schedule, plan)
+            plan = replace(plan, verification=check.max_residual,
+                           verify_time_s=check.time_s)
+        return plan

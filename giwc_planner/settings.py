@@ -30,8 +30,8 @@ from .exceptions import ParameterError
 
 #: Constraint formulations of the optimal control problem.
 FORMULATIONS = ('face', 'contact_wrench', 'span')
-#: Values of the ``formulation`` parameter: a formulation, or ``'auto'`` to choose one per
-#: sequence (:func:`giwc_planner.ocp.formulation.choose_formulation`).
+#: Values of the ``formulation`` parameter: a formulation, or ``'auto'`` for the hybrid
+#: (:mod:`giwc_planner.ocp.formulations.hybrid`).
 FORMULATION_CHOICES = ('auto',) + FORMULATIONS
 #: IPOPT's values of ``alpha_for_y`` (step size of the constraint multipliers).
 ALPHA_FOR_Y_CHOICES = ('primal', 'bound-mult', 'min', 'max', 'full', 'min-dual-infeas',
@@ -60,9 +60,10 @@ class PlannerSettings:
         ``'face'`` (``U_giwc w_gi <= 0``, seed eq. 11), ``'contact_wrench'``
         (per-contact wrenches in their closed-form cones) or ``'span'`` (non-negative
         weights on every corner's friction-pyramid edges); the last two need no double
-        description. ``'auto'`` (default) takes ``'face'`` when a stance is force closure
-        (its face form is empty, and span weights would be unbounded) and ``'span'``
-        otherwise; the plan reports the one used.
+        description. ``'auto'`` (default): span weights at every step whose stance is
+        pointed and no contact row where it is force closure (its GIWC is all of R^6), with
+        no double description; plans report ``'span'``, or ``'hybrid'`` when some step was
+        force closure.
     positive_velocity_axis : tuple of float or None
         If set, ``v . axis >= 0`` at every step (the seed's walking-direction constraint).
     allow_flight : bool
@@ -117,8 +118,19 @@ class PlannerSettings:
         IPOPT's step size for the constraint multipliers (IPOPT's default is
         ``'primal'``). ``'full'`` takes the whole Newton step for them: 1 to 2 fewer
         iterations on 7 of the 9 scenarios and none more, in every formulation.
+    expect_infeasible_problem : bool
+        IPOPT's ``expect_infeasible_problem`` (IPOPT's default is no): enter the
+        restoration phase early and test for infeasibility. An infeasible flat walk (mu =
+        0.01) fails after 183 instead of 336 iterations (0.4 s instead of 5 s); no feasible
+        scenario takes a different number of iterations, cold or warm.
     warm_start : bool
         Start IPOPT from the previous plan when the structure matches.
+    verify : bool
+        Check every step of every plan with the independent contact-force check
+        (:mod:`giwc_planner.verify`) before returning it; a plan that fails is an error
+        (status ``'verification'``), never published.
+    verify_tolerance : float
+        Largest residual of that check [body weights], in (0, 0.1].
 
     """
 
@@ -147,7 +159,10 @@ class PlannerSettings:
     mumps_pivot_order: int = 0
     mumps_scaling: int = 0
     mumps_permuting_scaling: int = 0
+    expect_infeasible_problem: bool = True
     warm_start: bool = True
+    verify: bool = True
+    verify_tolerance: float = 1e-6
 
     def __post_init__(self):
         """Check every field; raise :class:`ParameterError` naming the bad one."""
@@ -156,8 +171,11 @@ class PlannerSettings:
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
                 raise ParameterError(f'{name} must be a finite number > 0, got {value!r}')
         for name in ('mass', 'dt', 'nominal_height', 'max_wall_time', 'tol',
-                     'constraint_tolerance', 'mu_init'):
+                     'constraint_tolerance', 'mu_init', 'verify_tolerance'):
             positive(name)
+        if self.verify_tolerance > 0.1:
+            raise ParameterError(f'verify_tolerance must be in (0, 0.1] body weights, got '
+                                 f'{self.verify_tolerance!r}')
         for name in ('max_surfaces', 'max_steps', 'max_iter'):
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:

@@ -294,6 +294,24 @@ def box() -> Scenario:
         phases, [0.0, 0.0, 0.7], [0.0, foot_y, height + 0.65])
 
 
+def chimney() -> Scenario:
+    """Not in the seed: a flat walk through a narrow corridor, hands pressing both walls."""
+    wall_x, hand_z = 0.45, 1.0
+    phases = make_walk(straight_footsteps(STRAIGHT_YS))
+    phases += [
+        _phase('left_hand', (-wall_x, 0.6, hand_z), (0, 90, 0), 1.0, 4.0, HAND, 0.8),
+        _phase('right_hand', (wall_x, 0.7, hand_z), (0, -90, 0), 1.3, 3.7, HAND, 0.8),
+    ]
+    return _scenario(
+        'chimney',
+        'Walking through a narrow corridor (not in the seed): the flat walk of '
+        f'flat_straight between two vertical walls at x = +-{wall_x} m. The left hand presses '
+        'the left wall from 1.0 s to 4.0 s and the right hand the right wall from 1.3 s to '
+        '3.7 s, so the sequence mixes pointed stances (feet, feet and one hand) with '
+        'force-closure ones (both hands squeezing the walls: any wrench can be resisted, '
+        'the GIWC is all of R^6).', phases, [0.0, 0.0, 0.7], [0.0, 1.7, 0.7])
+
+
 def _scenario(name: str, description: str, phases: List[ContactPhase],
               start: Sequence[float], goal: Sequence[float], planner: dict = None) -> Scenario:
     sequence = ContactSequence(phases=tuple(phases), goal=[round(v, 4) for v in goal],
@@ -305,7 +323,7 @@ def _scenario(name: str, description: str, phases: List[ContactPhase],
 
 
 SCENARIOS = [flat_straight, flat_sinusoidal, oblique, sinusoidal_ground, stairs, stairs_slow,
-             wall_climb, wall_climb_vertical, box]
+             wall_climb, wall_climb_vertical, box, chimney]
 
 
 def main() -> int:

@@ -17,8 +17,13 @@ The optimizer on the seed's scenarios, checked independently of the constraints 
 
 Each plan must converge and meet its boundary conditions and height band, and the contact
 wrench of every step must be realizable by friction-pyramid vertex forces, as decided by
-the separate LP of :mod:`giwc_planner.verify.contact_forces` (not by the face matrix of the solve).
+the separate LP of :mod:`giwc_planner.verify.contact_forces` (not by the face matrix of
+the solve).
 """
+
+import dataclasses
+import math
+import time
 
 from giwc_planner.cones.giwc import compute_giwc
 from giwc_planner.exceptions import ContactError, InfeasibleStanceError, OcpFailed
@@ -26,10 +31,10 @@ from giwc_planner.formats.scenarios import list_scenarios, load_scenario
 from giwc_planner.geometry.contact import make_surface
 from giwc_planner.geometry.schedule import (ContactPhase, ContactSequence, shrink_sequence,
                                             stance_surfaces)
-from giwc_planner.ocp.formulation import choose_formulation, is_force_closure, is_force_pointed
+from giwc_planner.ocp.static_balance import compute_height_band
 from giwc_planner.planner import Planner
 from giwc_planner.settings import DEFAULTS, FORMULATIONS
-from giwc_planner.verify.contact_forces import check_trajectory, compute_height_band
+from giwc_planner.verify.contact_forces import check_trajectory
 import numpy as np
 import pytest
 
@@ -246,7 +251,7 @@ def test_too_fast_schedule_fails_with_a_location():
                                goal=[0.0, 1.0, 0.65], start=[0.0, 0.0, 0.65])
     with pytest.raises(OcpFailed) as info:
         Planner(DEFAULTS.with_overrides({'max_iter': 200})).plan(sequence)
-    assert info.value.status in ('infeasible', 'max_iterations', 'solver_error')
+    assert info.value.status in ('infeasible', 'unreachable', 'max_iterations', 'solver_error')
     worst = info.value.worst
     assert worst['family'] != 'none' and worst['step'] >= 0 and worst['stance'] in (0, 1)
     assert f'step {worst["step"]}' in str(info.value)
@@ -281,29 +286,104 @@ def test_planner_limits_reject_hostile_sizes():
         Planner(DEFAULTS.with_overrides({'max_steps': 10})).plan(scenario.sequence)
 
 
-@pytest.mark.parametrize('name, expected', [
-    ('flat_straight', 'span'), ('stairs', 'span'), ('stairs_slow', 'span'),
-    ('wall_climb', 'face'), ('wall_climb_vertical', 'face'),
-    ('flat_sinusoidal', 'span'), ('oblique', 'span'), ('sinusoidal_ground', 'span'),
-    ('box', 'span'),
-])
-def test_auto_formulation_takes_face_for_force_closure_only(name, expected):
-    """'auto' takes face where a stance is force closure (wall climbs), span elsewhere."""
+@pytest.mark.parametrize('name', SCENARIOS)
+def test_auto_needs_no_double_description(name, monkeypatch):
+    """'auto' plans every scenario without one double description (hybrid or plain span)."""
+    def forbidden(*args, **kwargs):
+        raise AssertionError('auto computed a face form')
+    monkeypatch.setattr('giwc_planner.cones.cache.compute_giwc', forbidden)
+    monkeypatch.setattr('giwc_planner.cones.giwc.compute_face_from_span', forbidden)
     scenario = load_scenario(name)
-    schedule = Planner(DEFAULTS).compute_schedule(scenario.sequence)
-    stances = [stance_surfaces(scenario.sequence, stance) for stance in schedule.stances]
-    assert choose_formulation(stances) == expected
-    closure = [is_force_closure(surfaces) for surfaces in stances]
-    # The cheap test never calls a stance pointed that the cone says is force closure.
-    for surfaces, closed in zip(stances, closure):
-        assert not (closed and is_force_pointed(surfaces))
-        assert closed == (len(surfaces) > 1 and compute_giwc(surfaces).num_rows == 0)
+    planner = Planner(DEFAULTS.with_overrides(dict(scenario.planner_overrides,
+                                                   formulation='auto')))
+    plan = planner.plan(scenario.sequence)
+    schedule = planner.compute_schedule(scenario.sequence)
+    closure = [len(stance) > 1 and planner.cones.is_force_closure(
+        stance_surfaces(scenario.sequence, stance)) for stance in schedule.stances]
+    assert plan.formulation == ('hybrid' if any(closure) else 'span')
+    assert plan.cone_methods == []
+    # Force-closure steps have no contact row: their margin is that of all of R^6.
+    closed_steps = np.array(closure)[schedule.stance_of_step]
+    assert np.all(np.isinf(plan.margins[closed_steps]))
+    assert np.all(np.isfinite(plan.margins[~closed_steps]))
 
 
-def test_auto_plan_reports_and_matches_its_formulation():
-    """An 'auto' plan names the formulation it used and equals that formulation's plan."""
-    for name, expected in (('wall_climb', 'face'), ('box', 'span')):
-        auto = plan_of(name, 'auto')[2]
-        assert auto.formulation == expected
-        np.testing.assert_allclose(auto.positions, plan_of(name, expected)[2].positions,
-                                   atol=1e-6)
+@pytest.mark.parametrize('name', ['wall_climb', 'chimney', 'box'])
+def test_force_closure_test_agrees_with_the_face_form(name):
+    """A stance is found force closure exactly when its proved face form has no row."""
+    scenario = load_scenario(name)
+    planner = Planner(DEFAULTS.with_overrides(scenario.planner_overrides))
+    schedule = planner.compute_schedule(scenario.sequence)
+    for stance in schedule.stances:
+        surfaces = stance_surfaces(scenario.sequence, stance)
+        closed = len(surfaces) > 1 and planner.cones.is_force_closure(surfaces)
+        assert closed == (compute_giwc(surfaces).num_rows == 0)
+
+
+def test_auto_plan_matches_the_face_formulation():
+    """The hybrid reaches the face formulation's optimum, mixed sequences included."""
+    for name in ('wall_climb', 'chimney', 'box'):
+        auto, face = plan_of(name, 'auto')[2], plan_of(name, 'face')[2]
+        dt = auto.times[1] - auto.times[0]
+        costs = [float(np.sum(plan.accelerations ** 2) * dt) for plan in (auto, face)]
+        # Both stop at IPOPT's tol 1e-6 (scaled), which leaves the cost within 1e-3 of the
+        # common optimum (with tol 1e-9 they agree to 1e-7 on chimney).
+        assert costs[0] == pytest.approx(costs[1], rel=1e-3), name
+        np.testing.assert_allclose(auto.positions, face.positions, atol=1e-3)
+
+
+def _with_friction(sequence, mu):
+    """Return the sequence with every surface's friction coefficient set to ``mu``."""
+    return dataclasses.replace(sequence, phases=tuple(
+        dataclasses.replace(phase, surface=dataclasses.replace(phase.surface, mu=mu))
+        for phase in sequence.phases))
+
+
+def test_start_outside_the_band_is_named_before_solving():
+    """A start (or goal) outside its step's height band is rejected with the numbers."""
+    scenario = load_scenario('flat_straight')
+    planner = Planner(DEFAULTS.with_overrides(scenario.planner_overrides))
+    with pytest.raises(InfeasibleStanceError, match=r'start height 0\.200 m .* \[0\.400, '
+                                                    r'0\.700\]') as info:
+        planner.plan(scenario.sequence, start=np.array([0.0, 0.0, 0.2]))
+    assert info.value.reason == 'start_out_of_band' and info.value.stance_index == 0
+    high_goal = dataclasses.replace(scenario.sequence, goal=[0.0, 1.7, 0.95])
+    with pytest.raises(InfeasibleStanceError, match='goal height') as info:
+        planner.plan(high_goal)
+    assert info.value.reason == 'goal_out_of_band'
+
+
+def test_friction_too_low_for_the_schedule_is_unreachable_and_quick():
+    """Friction 0.01 cannot carry the CoM 1.7 m in 7.3 s: "unreachable", found quickly."""
+    scenario = load_scenario('flat_straight')
+    planner = Planner(DEFAULTS.with_overrides(scenario.planner_overrides))
+    start = time.perf_counter()
+    with pytest.raises(OcpFailed) as info:
+        planner.plan(_with_friction(scenario.sequence, 0.01))
+    assert info.value.status == 'unreachable' and 'friction' in str(info.value)
+    assert time.perf_counter() - start < 3.0  # 5 s before expect_infeasible_problem
+    # Friction that suffices: planned, checked, as usual.
+    plan = planner.plan(_with_friction(scenario.sequence, 0.05))
+    assert plan.verification <= DEFAULTS.verify_tolerance
+
+
+def test_every_plan_is_checked_and_a_failing_one_is_not_returned(monkeypatch):
+    """A plan the independent check rejects raises 'verification' with step and stance."""
+    scenario = load_scenario('flat_straight')
+    planner = Planner(DEFAULTS.with_overrides(scenario.planner_overrides))
+    plan = planner.plan(scenario.sequence)
+    assert 0.0 <= plan.verification <= DEFAULTS.verify_tolerance and plan.verify_time_s > 0
+    # A planner bug that plans with the scenario's friction (0.65) on contacts of 0.02:
+    # its plan accelerates harder than the real contacts allow, and the check (on the
+    # given sequence) must catch it.
+    tight = _with_friction(scenario.sequence, 0.02)
+    monkeypatch.setattr('giwc_planner.planner.shrink_sequence',
+                        lambda sequence, *margins: _with_friction(sequence, 0.65))
+    with pytest.raises(OcpFailed) as info:
+        planner.plan(tight)
+    assert info.value.status == 'verification'
+    assert info.value.worst['family'] == 'verification' and info.value.worst['step'] >= 0
+    assert info.value.worst['violation'] > DEFAULTS.verify_tolerance
+    unchecked = Planner(DEFAULTS.with_overrides(dict(scenario.planner_overrides,
+                                                     verify=False)))
+    assert math.isnan(unchecked.plan(tight).verification)

@@ -29,7 +29,9 @@ from typing import Dict, Sequence, Tuple
 import numpy as np
 
 from .double_description import normalize_rows
-from .giwc import compute_face_residual, compute_giwc, compute_stance_span, FACE_TOLERANCE, Giwc
+from .force_closure import is_force_closure
+from .giwc import (compute_conditioned_span, compute_conditioning, compute_face_residual,
+                   compute_giwc, compute_stance_span, FACE_TOLERANCE, Giwc)
 from .wrench_cone import compute_wrench_transform
 from ..exceptions import ConeError
 from ..geometry.contact import compute_keys_at, ContactSurface
@@ -147,6 +149,7 @@ class GiwcCache:
         self.arithmetic = arithmetic
         self._entries: 'OrderedDict[tuple, Giwc]' = OrderedDict()
         self._relative: 'OrderedDict[tuple, Giwc]' = OrderedDict()
+        self._closure: 'OrderedDict[tuple, bool]' = OrderedDict()
         self.hits = 0
         self.relative_hits = 0
         self.misses = 0
@@ -156,6 +159,23 @@ class GiwcCache:
         entries[key] = cone
         while len(entries) > capacity:
             entries.popitem(last=False)
+
+    def is_force_closure(self, surfaces: Sequence[ContactSurface]) -> bool:
+        """
+        Return whether a stance's contact wrenches positively span R^6 (no double description).
+
+        The pointedness sign test decides most stances at once, the force-closure bound of
+        :mod:`.force_closure` the others; answers are remembered per stance.
+        """
+        key = tuple(sorted(surface.key() for surface in surfaces))
+        closure = self._closure.get(key)
+        if closure is None:
+            generators = compute_conditioned_span(surfaces, *compute_conditioning(surfaces))
+            closure = is_force_closure(generators)
+            self._remember(self._closure, key, closure, self.capacity)
+        else:
+            self._closure.move_to_end(key)
+        return closure
 
     def get(self, surfaces: Sequence[ContactSurface]) -> Giwc:
         """Return the GIWC of ``surfaces``, computing a double description only if new."""

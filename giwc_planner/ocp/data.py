@@ -16,21 +16,19 @@
 The numbers of one CoM problem instance: parameters, bounds and initial guess.
 
 :func:`build_ocp_data` turns a contact sequence and its schedule into the arguments of an
-:class:`~giwc_planner.ocp.structure.OcpStructure`'s solver: face matrices or surface maps, height
-bands, boundary conditions, and the initial guess of :mod:`giwc_planner.ocp.initial_guess`.
+:class:`~giwc_planner.ocp.structure.OcpStructure`'s solver: the common ones here (gravity,
+height bands, boundary conditions, the initial guess of :mod:`giwc_planner.ocp.initial_guess`)
+and the formulation's own through :meth:`~giwc_planner.ocp.formulations.Formulation.fill`.
 """
 
 from dataclasses import dataclass
-from typing import List, Optional
+from typing import Dict
 
 import numpy as np
 
-from .initial_guess import compute_initial_guess, fill_contact_guess
-from .structure import (active_slots, CONTACT_VARIABLES, OcpStructure, SURFACE_GENERATORS,
-                        SURFACE_ROWS)
-from ..cones.span_pruning import compute_redundant_generators
-from ..cones.wrench_cone import (compute_surface_face, compute_surface_span,
-                                 compute_surface_to_world)
+from .formulations import Fill
+from .initial_guess import compute_initial_guess
+from .structure import OcpStructure
 from ..geometry.schedule import ContactSequence, stance_surfaces, StanceSchedule
 from ..settings import PlannerSettings
 
@@ -79,12 +77,8 @@ class OcpData:
         CasADi ``nlpsol`` arguments.
     floors : np.ndarray
         Shape (N + 1,), ``z_floor`` per step [m].
-    unit_faces : list of np.ndarray
-        Per step, the unit face rows used for margins: shape (m_k, 6) for ``'face'``,
-        (16, 6 slots) closed-form rows of each contact otherwise.
-    local_spans : list of list of np.ndarray
-        Per step and active contact, the map from its variables to its wrench at the
-        surface center (identity for ``'contact_wrench'``, the span for ``'span'``).
+    fill : Fill
+        The formulation's part (its unit faces and local maps, for margins).
 
     """
 
@@ -95,19 +89,12 @@ class OcpData:
     ubg: np.ndarray
     x0: np.ndarray
     floors: np.ndarray
-    unit_faces: list
-    local_spans: list
-
-
-def _normalize(rows: np.ndarray) -> np.ndarray:
-    norms = np.linalg.norm(rows, axis=1, keepdims=True)
-    return rows / np.where(norms > 0.0, norms, 1.0)
+    fill: Fill
 
 
 def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
                    schedule: StanceSchedule, settings: PlannerSettings, start: np.ndarray,
-                   start_velocity: np.ndarray, stance_faces: Optional[List[np.ndarray]] = None
-                   ) -> OcpData:
+                   start_velocity: np.ndarray, stance_data: Dict) -> OcpData:
     """
     Fill an :class:`OcpStructure`'s parameters, bounds and initial guess.
 
@@ -123,8 +110,9 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
         Physical parameters.
     start, start_velocity : np.ndarray
         Shape (3,), initial CoM position [m] and velocity [m/s].
-    stance_faces : list of np.ndarray, optional
-        Per stance, GIWC face rows (m_s, 6) (``'face'`` formulation only).
+    stance_data : dict
+        What the formulation needs per stance (``'faces'``: face rows (m_s, 6) for
+        ``face``; ``'closure'``: whether force closure, for the hybrid).
 
     Returns
     -------
@@ -151,111 +139,19 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
     lbx[2 * num_state - 3:2 * num_state] = ubx[2 * num_state - 3:2 * num_state] = 0.0
     dynamics_rows = structure.layout.num_dynamics_rows
     lbg, ubg = [np.zeros(dynamics_rows)], [np.zeros(dynamics_rows)]
-    unit_faces, local_spans = [], []
-    if structure.formulation == 'face':
-        for k in range(n + 1):
-            rows = stance_faces[schedule.stance_of_step[k]]
-            parameters.append(rows.ravel(order='F'))
-            unit_faces.append(_normalize(rows))
-            lbg.append(np.full(len(rows), -np.inf))
-            ubg.append(np.zeros(len(rows)))
-    else:
-        blocks = _fill_contact_data(structure, sequence, schedule, parameters, lbx, ubx, lbg,
-                                    ubg, unit_faces, local_spans)
+    first_contact = structure.layout.offsets[3]
+    formulation, shape = structure.formulation, structure.shape
+    fill = formulation.fill(shape, sequence, schedule, stance_data, first_contact, lbx, ubx)
+    parameters += fill.parameters
+    lbg += fill.lbg
+    ubg += fill.ubg
     if structure.velocity_axis:
         lbg.append(np.zeros(n + 1))
         ubg.append(np.full(n + 1, np.inf))
-    x0, forces = compute_initial_guess(structure, schedule, settings, start, start_velocity,
-                                       np.asarray(sequence.goal), floors)
-    if structure.formulation != 'face':
-        fill_contact_guess(x0, structure, schedule, blocks, forces, ubx)
+    x0, forces = compute_initial_guess(structure.layout, structure.num_x, schedule, settings,
+                                       start, start_velocity, np.asarray(sequence.goal),
+                                       floors)
+    formulation.fill_contact_guess(x0, shape, schedule, fill, forces, first_contact, ubx)
     return OcpData(p=np.concatenate([np.ravel(v) for v in parameters]), lbx=lbx, ubx=ubx,
                    lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), x0=x0, floors=floors,
-                   unit_faces=unit_faces, local_spans=local_spans)
-
-
-def _fill_contact_data(structure: OcpStructure, sequence: ContactSequence,
-                       schedule: StanceSchedule, parameters: list, lbx: np.ndarray,
-                       ubx: np.ndarray, lbg: list, ubg: list, unit_faces: list,
-                       local_spans: list):
-    """Fill parameters and bounds of the per-contact formulations (in place); return the maps."""
-    n = schedule.num_steps
-    slots = structure.width
-    per_slot = CONTACT_VARIABLES[structure.formulation]
-    blocks = np.zeros((6, per_slot * slots * (n + 1)))
-    faces = np.zeros((SURFACE_ROWS, 6 * slots * (n + 1)))
-    first_contact = structure.layout.offsets[3]
-    per_phase = {}  # phase index -> (unit faces, local span, variables-to-world map)
-    for k in range(n + 1):
-        stance = schedule.stances[schedule.stance_of_step[k]]
-        spans = []
-        for j in range(slots):
-            column = per_slot * (slots * k + j)
-            index = first_contact + column
-            if j >= len(stance):
-                lbx[index:index + per_slot] = ubx[index:index + per_slot] = 0.0
-                continue
-            if stance[j] not in per_phase:
-                surface = sequence.phases[stance[j]].surface
-                to_world = compute_surface_to_world(surface)
-                span = compute_surface_span(surface) if structure.formulation == 'span' \
-                    else np.eye(6)
-                per_phase[stance[j]] = (_normalize(compute_surface_face(surface)), span,
-                                        to_world @ span)
-            face, span, block = per_phase[stance[j]]
-            faces[:, 6 * (slots * k + j):6 * (slots * k + j + 1)] = face
-            blocks[:, column:column + per_slot] = block
-            if structure.formulation == 'span':
-                lbx[index:index + per_slot] = 0.0  # generator weights lambda >= 0
-            spans.append(span)
-        unit_faces.append(faces[:, 6 * slots * k:6 * slots * (k + 1)])
-        local_spans.append(spans)
-    if structure.formulation == 'span':
-        _fix_redundant_generators(structure, schedule, blocks, lbx, ubx)
-    parameters.append(blocks.ravel(order='F'))
-    lbg.append(np.zeros(6 * (n + 1)))
-    ubg.append(np.zeros(6 * (n + 1)))
-    if structure.formulation == 'contact_wrench':
-        active = active_slots(structure.slot_counts, slots)
-        rows = SURFACE_ROWS * len(active)
-        parameters.append(faces.reshape(SURFACE_ROWS, -1, 6)[:, active, :]
-                          .transpose(0, 2, 1).ravel(order='F'))
-        lbg.append(np.full(rows, -np.inf))
-        ubg.append(np.zeros(rows))
-    return blocks
-
-
-def _fix_redundant_generators(structure: OcpStructure, schedule: StanceSchedule,
-                              blocks: np.ndarray, lbx: np.ndarray, ubx: np.ndarray):
-    """
-    Fix at zero the weights of generators that are combinations of their stance's others.
-
-    The cone of every stance is unchanged (:mod:`giwc_planner.cones.span_pruning`); IPOPT drops
-    fixed variables, so the problem it solves is smaller (box: its 6 stances keep 140 of
-    their 240 generators, and IPOPT 916 of the 1584 weights over the 41 steps).
-
-    Parameters
-    ----------
-    structure : OcpStructure
-        The ``'span'`` problem.
-    schedule : StanceSchedule
-        Stances per step.
-    blocks : np.ndarray
-        Shape (6, 16 slots (N + 1)), every step's generators in the world frame.
-    lbx, ubx : np.ndarray
-        Bounds of the decision vector, changed in place.
-
-    """
-    slots = structure.width
-    per_step = SURFACE_GENERATORS * slots
-    first_contact = structure.layout.offsets[3]
-    first_steps = [int(np.argmax(schedule.stance_of_step == s))
-                   for s in range(len(schedule.stances))]
-    counts = [min(len(stance), slots) for stance in schedule.stances]
-    spans = [blocks[:, per_step * k:per_step * k + SURFACE_GENERATORS * count]
-             for k, count in zip(first_steps, counts)]
-    redundant = np.zeros((len(spans), per_step), dtype=bool)  # per stance, padded
-    for stance_index, mask in enumerate(compute_redundant_generators(spans)):
-        redundant[stance_index, :len(mask)] = mask
-    index = first_contact + np.flatnonzero(redundant[schedule.stance_of_step].ravel())
-    lbx[index] = ubx[index] = 0.0
+                   fill=fill)

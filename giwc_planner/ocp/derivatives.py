@@ -42,7 +42,7 @@ Decision vector layout (see :class:`DecisionLayout`): ``p`` (3, N+1), ``v`` (3, 
 """
 
 from dataclasses import dataclass
-from typing import Dict, List, Tuple
+from typing import Dict, List, Optional, Tuple
 
 import casadi as ca
 import numpy as np
@@ -215,14 +215,15 @@ _SKEW_ENTRIES = ((0, 1, 2, -1.0), (0, 2, 1, 1.0), (1, 0, 2, 1.0), (1, 2, 0, -1.0
 
 
 def add_wrench_jacobian(assembly: SparseAssembly, layout: DecisionLayout, positions: ca.MX,
-                        forces: ca.MX, inverse_gravity: ca.MX, dt: ca.MX, first_row: int):
+                        forces: ca.MX, inverse_gravity: ca.MX, dt: ca.MX, first_row: int,
+                        steps: Optional[np.ndarray] = None):
     """
     Add the Jacobian of the stacked wrenches ``w_k = (f_k, p_k x f_k)``.
 
     ``df/du = -I / |g|``, ``d(p x f)/dp = -[f]x`` and ``d(p x f)/du = -[p]x / |g|`` (from
     ``f = g_hat - u / |g|``; ``u_N = 0``), with ``u`` through
-    :meth:`DecisionLayout.acceleration_terms`. Row ``first_row + 6 k + j`` is component
-    ``j`` of ``w_k``.
+    :meth:`DecisionLayout.acceleration_terms`. Row ``first_row + 6 i + j`` is component
+    ``j`` of ``w_k`` for ``k = steps[i]`` (every step by default).
 
     Parameters
     ----------
@@ -235,25 +236,31 @@ def add_wrench_jacobian(assembly: SparseAssembly, layout: DecisionLayout, positi
     inverse_gravity, dt : ca.MX
         ``1 / |g|`` [s^2/m] and the step [s].
     first_row : int
-        Row of ``w_0``'s first component.
+        Row of the first listed step's first component.
+    steps : np.ndarray, optional
+        Shape (s,), increasing steps whose wrenches are stacked (default: all, 0..N).
 
     """
     n = layout.num_steps
     p0 = layout.offsets[0]
-    all_steps, some_steps = np.arange(n + 1), np.arange(n)
+    all_steps = np.arange(n + 1) if steps is None else np.asarray(steps, dtype=int)
+    position = np.arange(len(all_steps))  # row block of each listed step
+    moving = all_steps < n  # u_N = 0: no acceleration terms at the last step
+    some_steps, some_rows = all_steps[moving], position[moving]
     scale = inverse_gravity * layout.acceleration_scale(dt)  # |d f / d x| per term
     assembly.add_source('forces', ca.vec(forces))
     assembly.add_source('scaled_positions', scale * ca.vec(positions))
     assembly.add_source('force_scale', scale)
     for i, j, index, sign in _SKEW_ENTRIES:
-        assembly.add(first_row + 6 * all_steps + 3 + i, p0 + 3 * all_steps + j, 'forces',
+        assembly.add(first_row + 6 * position + 3 + i, p0 + 3 * all_steps + j, 'forces',
                      3 * all_steps + index, -sign)
-    force_rows = first_row + (6 * some_steps[:, None] + np.arange(3)).ravel()
+    force_rows = first_row + (6 * some_rows[:, None] + np.arange(3)).ravel()
     for first, term_sign in layout.acceleration_terms():
+        first = first[some_steps]
         assembly.add(force_rows, (first[:, None] + np.arange(3)).ravel(), 'force_scale',
                      weights=-term_sign)
         for i, j, index, sign in _SKEW_ENTRIES:
-            assembly.add(first_row + 6 * some_steps + 3 + i, first + j, 'scaled_positions',
+            assembly.add(first_row + 6 * some_rows + 3 + i, first + j, 'scaled_positions',
                          3 * some_steps + index, -term_sign * sign)
 
 

@@ -33,8 +33,8 @@ condition exactly (for N >= 2; with a single step ``p_1`` is the goal and ``v_0`
 Its cost bounds the problem's from below, and where the height band rather than the
 contacts shapes the motion (the seed's box jump) the guess is close to the optimum: IPOPT
 then mostly has the contact rows left to satisfy. The optional ``v . axis >= 0`` rows are
-not part of the guess. The contact variables are fitted afterwards, step by step
-(:func:`fill_contact_guess`).
+not part of the guess. The contact variables are fitted afterwards, step by step, by the
+formulation (:meth:`~giwc_planner.ocp.formulations.Formulation.fill_contact_guess`).
 """
 
 from typing import Tuple
@@ -42,9 +42,8 @@ from typing import Tuple
 import numpy as np
 from scipy.linalg import solveh_banded
 from scipy.linalg.lapack import dpbsv
-from scipy.optimize import nnls
 
-from .structure import CONTACT_VARIABLES, OcpStructure
+from .derivatives import DecisionLayout
 from ..geometry.schedule import StanceSchedule
 from ..settings import PlannerSettings
 
@@ -260,7 +259,7 @@ def compute_min_acceleration_path(start: np.ndarray, start_velocity: np.ndarray,
     return positions, velocities, accelerations
 
 
-def compute_initial_guess(structure: OcpStructure, schedule: StanceSchedule,
+def compute_initial_guess(layout: DecisionLayout, size: int, schedule: StanceSchedule,
                           settings: PlannerSettings, start: np.ndarray,
                           start_velocity: np.ndarray, goal: np.ndarray,
                           floors: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
@@ -269,8 +268,10 @@ def compute_initial_guess(structure: OcpStructure, schedule: StanceSchedule,
 
     Parameters
     ----------
-    structure : OcpStructure
-        The problem (for the decision layout).
+    layout : DecisionLayout
+        The problem's decision vector.
+    size : int
+        Its length.
     schedule : StanceSchedule
         Stances per step.
     settings : PlannerSettings
@@ -293,55 +294,10 @@ def compute_initial_guess(structure: OcpStructure, schedule: StanceSchedule,
         start, start_velocity, goal, settings.dt, floors + low, floors + high)
     gravity = np.array(settings.gravity)
     forces = (gravity - np.vstack([accelerations, np.zeros((1, 3))])) / settings.gravity_norm
-    x0 = np.zeros(structure.num_x)
+    x0 = np.zeros(size)
     num_state = 3 * (n + 1)
     x0[:num_state] = positions.ravel()
     x0[num_state:2 * num_state] = velocities.ravel()
-    if structure.layout.explicit_acceleration:
+    if layout.explicit_acceleration:
         x0[2 * num_state:2 * num_state + 3 * n] = accelerations.ravel()
     return x0, forces
-
-
-def fill_contact_guess(x0: np.ndarray, structure: OcpStructure, schedule: StanceSchedule,
-                       blocks: np.ndarray, forces: np.ndarray, upper: np.ndarray):
-    """
-    Fill the contact variables of the initial guess so each step's balance nearly holds.
-
-    Per step, the contact variables that best cancel the guess's gravito-inertial wrench
-    ``(f, tau)`` [body weights]: non-negative least squares for ``'span'``, least squares
-    for ``'contact_wrench'``.
-
-    Parameters
-    ----------
-    x0 : np.ndarray
-        Initial guess, states filled; contact variables are written in place.
-    structure, schedule
-        The problem and its stances.
-    blocks : np.ndarray
-        Shape (6, per_slot slots (N + 1)), the contact-variable-to-wrench maps.
-    forces : np.ndarray
-        Shape (N + 1, 3), ``(g - u) / |g|`` of the guess.
-    upper : np.ndarray
-        Upper bounds of the decision vector: generator weights fixed at 0 (pruned, see
-        :mod:`giwc_planner.cones.span_pruning`) are left out of the fit.
-
-    """
-    n = schedule.num_steps
-    slots = structure.width
-    per_slot = CONTACT_VARIABLES[structure.formulation]
-    first_contact = structure.layout.offsets[3]
-    num_state = 3 * (n + 1)
-    torques = np.cross(x0[:num_state].reshape(n + 1, 3), forces)
-    for k in range(n + 1):
-        count = min(len(schedule.stances[schedule.stance_of_step[k]]), slots)
-        if count == 0:
-            continue
-        begin = per_slot * slots * k
-        matrix = blocks[:, begin:begin + per_slot * count]
-        wrench = np.concatenate([forces[k], torques[k]])
-        index = first_contact + begin + np.arange(per_slot * count)
-        if structure.formulation == 'span':
-            usable = upper[index] > 0.0
-            x0[index[usable]], _ = nnls(matrix[:, usable], -wrench)
-        else:
-            x0[index] = np.linalg.lstsq(matrix, -wrench, rcond=None)[0]

@@ -27,7 +27,7 @@ import numpy as np
 
 from .data import OcpData
 from .derivatives import DecisionLayout
-from .structure import CONTACT_VARIABLES, OcpStructure
+from .structure import OcpStructure
 from ..exceptions import OcpFailed
 from ..geometry.schedule import StanceSchedule
 from ..settings import PlannerSettings
@@ -133,41 +133,20 @@ def solve_ocp(structure: OcpStructure, data: OcpData, schedule: StanceSchedule,
 
 
 def compute_margins(structure: OcpStructure, data: OcpData, solution: Dict[str, np.ndarray],
-                    schedule: StanceSchedule, settings: PlannerSettings) -> np.ndarray:
+                    settings: PlannerSettings) -> np.ndarray:
     """
     Return the GIWC margin of each step, in body weights, shape (N + 1,).
 
-    ``'face'``: ``-max_i u_i . w_gi / (m |g|)`` over the stance's unit face rows, the
-    distance of the normalized wrench to the nearest face (``inf`` for a stance whose cone
-    is all of R^6). Per-contact formulations: the smallest such margin over the active contacts'
-    own wrenches (``'span'``: of the wrenches their generator weights add up to).
+    The formulation measures it (:meth:`~giwc_planner.ocp.formulations.Formulation.
+    compute_margins`): the distance of the normalized wrench to the nearest face (``face``),
+    or the smallest such margin over the active contacts' own wrenches; ``inf`` where the
+    cone is all of R^6.
     """
-    n = schedule.num_steps
-    x = solution['x']
     positions, _, accelerations = extract_trajectory(solution, structure.layout, settings.dt)
-    gravity = np.array(settings.gravity)
-    forces = (gravity - accelerations) / settings.gravity_norm
+    forces = (np.array(settings.gravity) - accelerations) / settings.gravity_norm
     wrenches = np.hstack([forces, np.cross(positions, forces)])
-    margins = np.full(n + 1, np.inf)
-    if structure.formulation == 'face':
-        for k in range(n + 1):
-            if len(data.unit_faces[k]):
-                margins[k] = -np.max(data.unit_faces[k] @ wrenches[k])
-        return margins
-    slots = structure.width
-    per_slot = CONTACT_VARIABLES[structure.formulation]
-    contact = x[structure.layout.offsets[3]:].reshape(n + 1, slots, per_slot)
-    # Every active (step, contact) pair at once: its wrench at the surface center, then
-    # its unit face rows on it.
-    pairs = [(k, j) for k in range(n + 1) for j in range(len(data.local_spans[k]))]
-    if pairs:
-        steps, slots_used = np.array(pairs).T
-        spans = np.stack([data.local_spans[k][j] for k, j in pairs])  # (P, 6, per_slot)
-        rows = np.stack([data.unit_faces[k][:, 6 * j:6 * j + 6] for k, j in pairs])
-        local = np.einsum('pab,pb->pa', spans, contact[steps, slots_used])
-        pair_margins = -np.max(np.einsum('pra,pa->pr', rows, local), axis=1)
-        np.minimum.at(margins, steps, pair_margins)
-    return margins
+    contact = solution['x'][structure.layout.offsets[3]:]
+    return structure.formulation.compute_margins(structure.shape, data.fill, contact, wrenches)
 
 
 def extract_trajectory(solution: Dict[str, np.ndarray], layout: DecisionLayout, dt: float

@@ -40,7 +40,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from .messages import ns_to_stamp
 from ..geometry.contact import quaternion_from_rotation
 from ..geometry.schedule import ContactSequence
-from ..ocp.structure import Plan
+from ..plan import Plan
 
 #: topic -> (ROS type, QoS kind). 'latched' = reliable, transient local, depth 1 (a late
 #: subscriber such as RViz still gets the last plan); 'reliable' = reliable, volatile.
@@ -256,4 +256,6 @@ def plan_summary(plan: Plan) -> Dict[str, object]:
         'cone_time_s': f'{plan.cone_time_s:.6f}', 'build_time_s': f'{plan.build_time_s:.6f}',
         'solve_time_s': f'{plan.solve_time_s:.6f}',
         'min_margin': f'{plan.min_margin:.6g}',
+        'verification': f'{plan.verification:.3g}',
+        'verify_time_s': f'{plan.verify_time_s:.6f}',
     }

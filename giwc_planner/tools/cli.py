@@ -92,7 +92,8 @@ def run(argv: Optional[List[str]] = None) -> Dict[str, object]:
     parser.add_argument('--json', action='store_true', help='print one JSON line')
     parser.add_argument('--no-plots', action='store_true', help='do not draw PNG figures')
     parser.add_argument('--verify', action='store_true',
-                        help='check every step with the independent contact-force LP')
+                        help='also check every step with the reference LP (slower) and report '
+                             "its residual beside the planner's own independent check")
     args = parser.parse_args(argv)
     start = time.perf_counter()
     record: Dict[str, object] = {'scenario': args.scenario, 'status': 'ok', 'message': ''}
@@ -115,9 +116,9 @@ def run(argv: Optional[List[str]] = None) -> Dict[str, object]:
                                      settings.gravity)
             record['lp_max_residual'] = check.max_residual
             if not check.passed:
-                record['status'] = 'not_verified'
-                record['message'] = (f'independent LP check failed at step {check.worst_step}'
-                                     f' (residual {check.max_residual:.3g})')
+                record['status'] = 'verification'
+                record['message'] = (f'reference LP check failed at step {check.worst_step}'
+                                     f' (residual {check.max_residual:.3g} body weights)')
     except GiwcPlannerError as err:
         record.update(status=failure_status(err), message=str(err))
         plan = None
@@ -126,7 +127,9 @@ def run(argv: Optional[List[str]] = None) -> Dict[str, object]:
         record.update(cone_time_s=plan.cone_time_s, build_time_s=plan.build_time_s,
                       solve_time_s=plan.solve_time_s, iterations=plan.iterations,
                       steps=plan.num_steps, min_margin=_finite(plan.min_margin),
-                      formulation=plan.formulation)
+                      formulation=plan.formulation,
+                      verification=_finite(plan.verification),
+                      verify_time_s=plan.verify_time_s)
     if sequence is not None:
         out_dir = os.path.abspath(args.out)
         stamp_ns = time.time_ns()
@@ -160,8 +163,15 @@ def _print_summary(record: Dict[str, object]):
           f'{record["build_time_s"]:.3f} s, IPOPT {record["solve_time_s"]:.3f} s, '
           f'{record["iterations"]} iterations, {record["formulation"]} formulation)')
     print(f'  min GIWC margin: {record["min_margin"]} body weights; {record["message"]}')
+    if record.get('verification') is not None:
+        print(f'  independent contact-force check, every step: max residual '
+              f'{record["verification"]:.2e} body weights ({1e3 * record["verify_time_s"]:.1f} '
+              'ms)')
+    else:
+        print('  independent contact-force check: off (parameter verify)')
     if 'lp_max_residual' in record:
-        print(f'  independent LP check: max residual {record["lp_max_residual"]:.2e}')
+        print(f'  reference LP check, every step: max residual '
+              f'{record["lp_max_residual"]:.2e} body weights')
     for key in ('mcap', 'output_error'):
         if key in record:
             print(f'  {key}: {record[key]}')

@@ -42,7 +42,7 @@ import numpy as np
 
 from ..geometry.contact import ContactSurface
 from ..geometry.schedule import ContactSequence
-from ..ocp.structure import Plan
+from ..plan import Plan
 
 #: Resolution of the saved PNG files [dots per inch].
 DPI = 120

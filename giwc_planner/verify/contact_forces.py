@@ -20,8 +20,14 @@ span form directly. Each rectangular contact contributes the friction pyramid at
 corners, with generators ``R (+-mu', +-mu', 1)`` (``mu' = surface.pyramid_mu``, ``R`` the
 surface-to-world rotation). A contact wrench ``w = (f, tau)`` about the world origin
 (``tau = sum r x f`` over forces ``f`` applied at points ``r``) is realizable by a stance
-iff ``w = sum_k lambda_k (g_k, r_k x g_k)`` for some ``lambda >= 0``. Every question is
-answered with one linear program solved by ``scipy.optimize.linprog(method='highs')``.
+iff ``w = sum_k lambda_k (g_k, r_k x g_k)`` for some ``lambda >= 0``. Two measures of how
+far a wrench is from that: an L1 linear program (``scipy.optimize.linprog``, HiGHS), the
+reference; and a non-negative least-squares distance about the stance centroid, cheap enough
+to check every step of every plan before it is published (:func:`check_plan`).
+
+It imports nothing from :mod:`giwc_planner.cones` or :mod:`giwc_planner.ocp`: its generators
+are built here from the surfaces' corners and friction, so no change made for the planner
+can change the check that is meant to catch it.
 
 Conventions: world z up, gravity e.g. ``(0, 0, -9.81)`` m/s^2. For a CoM at ``p`` with
 acceleration ``a`` the gravito-inertial wrench is ``w_gi = (m (g - a), p x m (g - a))`` and
@@ -29,21 +35,22 @@ the contact wrench that must be realized is ``w_c = -w_gi``.
 """
 
 from dataclasses import dataclass
-from typing import Optional, Sequence, Tuple
+import time
+from typing import Sequence, Tuple
 
 import numpy as np
-from scipy.optimize import linprog
+from scipy.optimize import linprog, nnls
 
 from ..exceptions import ConeError, ContactError
-from ..geometry.contact import compute_skew, ContactSurface
+from ..geometry.contact import ContactSurface
 from ..geometry.schedule import ContactSequence, stance_surfaces, StanceSchedule
 
 #: A residual at or below this value means "realizable" (see
 #: :func:`compute_realizability_residual` for its scale).
 REALIZABILITY_TOLERANCE = 1e-6
-
-#: Default CoM height bounds [m] above the lowest active contact center (seed eq. 12).
-DEFAULT_HEIGHT_BOUNDS = (0.4, 0.7)
+#: Smallest torque scale of :func:`check_plan` [m]: torques about the stance centroid are
+#: divided by the larger of this and the stance radius.
+MIN_TORQUE_SCALE = 0.1
 
 _PYRAMID_SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
 
@@ -95,17 +102,17 @@ def compute_vertex_force_generators(
         Shape (K, 3), force generators ``R (+-mu', +-mu', 1)`` [N per unit multiplier].
 
     """
-    points, generators = [], []
-    for surface in surfaces:
-        mu = surface.pyramid_mu
-        local = np.column_stack([mu * _PYRAMID_SIGNS, np.ones(4)])
-        world = local @ surface.rotation.T
-        for vertex in surface.vertices_in_world():
-            points.append(np.repeat(vertex[None, :], 4, axis=0))
-            generators.append(world)
-    if not points:
+    if not surfaces:
         return np.zeros((0, 3)), np.zeros((0, 3))
-    return np.vstack(points), np.vstack(generators)
+    parts = [_surface_force_generators(surface) for surface in surfaces]
+    return np.vstack([p for p, _ in parts]), np.vstack([g for _, g in parts])
+
+
+def _surface_force_generators(surface: ContactSurface) -> Tuple[np.ndarray, np.ndarray]:
+    """Return one surface's 16 application points and force generators, shapes (16, 3)."""
+    local = np.column_stack([surface.pyramid_mu * _PYRAMID_SIGNS, np.ones(4)])
+    world = local @ surface.rotation.T  # (4, 3): pyramid edges
+    return np.repeat(surface.vertices_in_world(), 4, axis=0), np.tile(world, (4, 1))
 
 
 def compute_wrench_generators(surfaces: Sequence[ContactSurface]) -> np.ndarray:
@@ -298,150 +305,119 @@ def check_trajectory(sequence: ContactSequence, schedule: StanceSchedule,
                            worst_step=worst, tolerance=tolerance)
 
 
-def _solve_static_com(surfaces: Sequence[ContactSurface], mass: float,
-                      gravity: Sequence[float], z_min: float, z_max: float,
-                      xy_box: Optional[Sequence[float]],
-                      target: Optional[Sequence[float]]) -> Optional[np.ndarray]:
-    if not z_min <= z_max:
-        return None
-    span = compute_wrench_generators(surfaces)
-    num_generators = span.shape[1]
-    weight = mass * np.asarray(gravity, dtype=float)
-    # Static contact wrench: w_c = (-m g, -p x m g) = (-m g, S(m g) p), linear in p.
-    a_position = np.vstack([np.zeros((3, 3)), compute_skew(weight)])
-    b_eq = np.concatenate([-weight, np.zeros(3)])
-    bounds = [(None, None), (None, None), (float(z_min), float(z_max))]
-    if xy_box is not None:
-        x_min, x_max, y_min, y_max = (float(v) for v in xy_box)
-        bounds[0], bounds[1] = (x_min, x_max), (y_min, y_max)
-    bounds += [(0.0, None)] * num_generators
-    # Variables (p (3), lambda (K)[, d+ (3), d- (3)]): span lambda - A_p p = b.
-    a_eq = np.hstack([-a_position, span])
-    cost = np.zeros(3 + num_generators)
-    if target is not None:
-        # p - d+ + d- = target, min sum(d+ + d-): the L1 distance to the target.
-        target = np.asarray(target, dtype=float).reshape(3)
-        a_eq = np.vstack([np.hstack([a_eq, np.zeros((6, 6))]),
-                          np.hstack([np.eye(3), np.zeros((3, num_generators)),
-                                     -np.eye(3), np.eye(3)])])
-        b_eq = np.concatenate([b_eq, target])
-        bounds += [(0.0, None)] * 6
-        cost = np.concatenate([cost, np.ones(6)])
-    result = linprog(cost, A_eq=a_eq, b_eq=b_eq, bounds=bounds, method='highs')
-    if result.status == 2:
-        return None
-    if result.status != 0:
-        raise ConeError(f'static CoM LP failed: {result.message}')
-    return np.array(result.x[:3])
-
-
-def find_static_com(surfaces: Sequence[ContactSurface], mass: float,
-                    gravity: Sequence[float], z_min: float, z_max: float,
-                    xy_box: Optional[Sequence[float]] = None) -> Optional[np.ndarray]:
+@dataclass(frozen=True)
+class PlanCheck:
     """
-    Find a CoM position where the stance holds the robot at rest (a = 0).
+    The independent check of a plan, step by step.
 
-    One LP over ``(p, lambda)``: the static contact wrench ``(-m g, -p x m g)`` is linear
-    in ``p``, so ``sum_k lambda_k (g_k, r_k x g_k) = (-m g, -p x m g)``, ``lambda >= 0``,
-    ``z_min <= p_z <= z_max`` (and ``p_xy`` in ``xy_box``) is a linear feasibility problem.
+    Attributes
+    ----------
+    residuals : np.ndarray
+        Shape (N + 1,), distance of each step's contact wrench to its stance's cone [body
+        weights] (0: realizable).
+    max_residual : float
+        Largest entry of ``residuals`` [body weights].
+    worst_step, worst_stance : int
+        Where it is.
+    tolerance : float
+        Residual up to which a step passes [body weights].
+    time_s : float
+        Wall time of the check [s].
+
+    """
+
+    residuals: np.ndarray
+    max_residual: float
+    worst_step: int
+    worst_stance: int
+    tolerance: float
+    time_s: float
+
+    @property
+    def passed(self) -> bool:
+        """Return True when every step is realizable within ``tolerance``."""
+        return self.max_residual <= self.tolerance
+
+
+def check_plan(sequence: ContactSequence, schedule: StanceSchedule, positions: np.ndarray,
+               accelerations: np.ndarray, mass: float, gravity: Sequence[float],
+               tolerance: float = REALIZABILITY_TOLERANCE) -> PlanCheck:
+    """
+    Check every step of a plan: can contact forces on its stance make its wrench.
+
+    For step ``k`` the contact wrench ``w_c = -(m (g - a_k), p_k x m (g - a_k))`` must be a
+    non-negative combination of the stance's corner friction-pyramid forces. Both are taken
+    about the stance's centroid, torques divided by its radius (at least
+    :data:`MIN_TORQUE_SCALE`), and the non-negative least-squares distance of the wrench to
+    that cone, divided by the robot's weight ``m |g|``, is the step's residual: 0 when
+    realizable, a fraction of the body weight missing otherwise. A step without contact
+    must have a zero wrench (free fall).
 
     Parameters
     ----------
-    surfaces : Sequence[ContactSurface]
-        The active contacts.
+    sequence : ContactSequence
+        The contact sequence the plan was made for (the true surfaces, as given).
+    schedule : StanceSchedule
+        Its stance schedule (N steps).
+    positions : np.ndarray
+        Shape (N + 1, 3), CoM positions [m].
+    accelerations : np.ndarray
+        Shape (N + 1, 3), CoM accelerations [m/s^2] applied from each step (the last row 0:
+        standing at the goal).
     mass : float
         Robot mass [kg].
     gravity : Sequence[float]
         Shape (3,), gravity vector [m/s^2].
-    z_min : float
-        Lowest allowed CoM height [m].
-    z_max : float
-        Highest allowed CoM height [m].
-    xy_box : Sequence[float], optional
-        ``(x_min, x_max, y_min, y_max)`` [m] bounding the CoM horizontally.
+    tolerance : float
+        Residual up to which a step passes [body weights].
 
     Returns
     -------
-    np.ndarray or None
-        Shape (3,), a statically feasible CoM [m], or None if none exists.
-
-    Raises
-    ------
-    ConeError
-        If the LP solver fails for another reason than infeasibility.
-
-    """
-    return _solve_static_com(surfaces, mass, gravity, z_min, z_max, xy_box, None)
-
-
-def find_static_com_near(surfaces: Sequence[ContactSurface], mass: float,
-                         gravity: Sequence[float], z_min: float, z_max: float,
-                         target: Sequence[float],
-                         xy_box: Optional[Sequence[float]] = None) -> Optional[np.ndarray]:
-    """
-    Find the statically feasible CoM closest to a target in the L1 norm.
-
-    Same LP as :func:`find_static_com` with the objective ``||p - target||_1``.
-
-    Parameters
-    ----------
-    surfaces : Sequence[ContactSurface]
-        The active contacts.
-    mass : float
-        Robot mass [kg].
-    gravity : Sequence[float]
-        Shape (3,), gravity vector [m/s^2].
-    z_min : float
-        Lowest allowed CoM height [m].
-    z_max : float
-        Highest allowed CoM height [m].
-    target : Sequence[float]
-        Shape (3,), preferred CoM position [m].
-    xy_box : Sequence[float], optional
-        ``(x_min, x_max, y_min, y_max)`` [m] bounding the CoM horizontally.
-
-    Returns
-    -------
-    np.ndarray or None
-        Shape (3,), the closest statically feasible CoM [m], or None if none exists.
-
-    Raises
-    ------
-    ConeError
-        If the LP solver fails for another reason than infeasibility.
-
-    """
-    return _solve_static_com(surfaces, mass, gravity, z_min, z_max, xy_box, target)
-
-
-def compute_height_band(surfaces: Sequence[ContactSurface],
-                        bounds: Sequence[float] = DEFAULT_HEIGHT_BOUNDS
-                        ) -> Tuple[float, float]:
-    """
-    Return the CoM height band of a stance (seed eq. 12).
-
-    ``z_floor`` is the lowest center z of the active contacts; the band is
-    ``(z_floor + bounds[0], z_floor + bounds[1])``.
-
-    Parameters
-    ----------
-    surfaces : Sequence[ContactSurface]
-        The active contacts, at least one.
-    bounds : Sequence[float]
-        ``(lower, upper)`` offsets [m] above ``z_floor``.
-
-    Returns
-    -------
-    tuple of float
-        ``(z_min, z_max)`` [m].
+    PlanCheck
+        Residuals, the worst step and stance, and whether all pass.
 
     Raises
     ------
     ContactError
-        If there is no surface.
+        If the array shapes do not match the schedule.
 
     """
-    if not surfaces:
-        raise ContactError('height band of an empty stance is undefined')
-    z_floor = min(float(surface.center[2]) for surface in surfaces)
-    return z_floor + float(bounds[0]), z_floor + float(bounds[1])
+    start = time.perf_counter()
+    num_steps = schedule.num_steps
+    positions = np.asarray(positions, dtype=float)
+    accelerations = np.asarray(accelerations, dtype=float)
+    for name, array in (('positions', positions), ('accelerations', accelerations)):
+        if array.shape != (num_steps + 1, 3):
+            raise ContactError(f'{name} must have shape {(num_steps + 1, 3)}, got '
+                               f'{array.shape}')
+    weight = mass * float(np.linalg.norm(gravity))  # [N]
+    forces = -mass * (np.asarray(gravity, dtype=float) - accelerations)  # contact force [N]
+    residuals = np.zeros(num_steps + 1)
+    per_surface = {}  # phase index -> (points, force generators), world frame
+    for stance_index, stance in enumerate(schedule.stances):
+        steps = np.flatnonzero(schedule.stance_of_step == stance_index)
+        if not len(steps):
+            continue
+        if not len(stance):
+            torques = np.cross(positions[steps], forces[steps])
+            residuals[steps] = np.linalg.norm(np.hstack([forces[steps], torques]), axis=1)
+            continue
+        for index in stance:
+            if index not in per_surface:
+                per_surface[index] = _surface_force_generators(sequence.phases[index].surface)
+        points = np.vstack([per_surface[index][0] for index in stance])
+        generators = np.vstack([per_surface[index][1] for index in stance])
+        centroid = points.mean(axis=0)  # of the corners (each repeated 4 times)
+        scale = max(float(np.max(np.linalg.norm(points - centroid, axis=1))),
+                    MIN_TORQUE_SCALE)
+        span = np.vstack([generators.T, np.cross(points - centroid, generators).T / scale])
+        span /= np.linalg.norm(span, axis=0)
+        torques = np.cross(positions[steps] - centroid, forces[steps]) / scale
+        for step, wrench in zip(steps, np.hstack([forces[steps], torques])):
+            residuals[step] = nnls(span, wrench)[1]
+    residuals /= weight
+    worst = int(np.argmax(residuals))
+    residuals.setflags(write=False)
+    return PlanCheck(residuals, float(residuals[worst]), worst,
+                     int(schedule.stance_of_step[worst]), tolerance,
+                     time.perf_counter() - start)

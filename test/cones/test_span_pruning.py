@@ -24,6 +24,7 @@ from giwc_planner.cones.giwc import compute_stance_span
 from giwc_planner.cones.span_pruning import compute_redundant_generators
 from giwc_planner.formats.scenarios import load_scenario
 from giwc_planner.geometry.contact import make_surface
+from giwc_planner.ocp.formulations import SpanFormulation
 from giwc_planner.planner import Planner
 from giwc_planner.settings import DEFAULTS
 import numpy as np
@@ -102,7 +103,7 @@ def test_pruned_plan_has_the_unpruned_optimum(name, monkeypatch):
     scenario = load_scenario(name)
     settings = DEFAULTS.with_overrides(dict(scenario.planner_overrides, formulation='span'))
     pruned = Planner(settings).plan(scenario.sequence)
-    monkeypatch.setattr('giwc_planner.ocp.data._fix_redundant_generators',
+    monkeypatch.setattr(SpanFormulation, '_fix_redundant_generators',
                         lambda *arguments: None)
     full = Planner(settings).plan(scenario.sequence)
     cost = [float(np.sum(p.accelerations ** 2)) * settings.dt for p in (pruned, full)]

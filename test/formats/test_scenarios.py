@@ -21,16 +21,17 @@ from giwc_planner.exceptions import ScenarioError
 from giwc_planner.formats.scenarios import (dump_scenario, list_scenarios, load_scenario,
                                             parse_scenario, PLANNER_OVERRIDE_KEYS, SCENARIO_DIR)
 from giwc_planner.geometry.schedule import compute_stance_schedule, stance_surfaces
-from giwc_planner.verify.contact_forces import (compute_contact_wrench, compute_height_band,
+from giwc_planner.ocp.static_balance import compute_height_band, find_static_com
+from giwc_planner.settings import DEFAULTS
+from giwc_planner.verify.contact_forces import (compute_contact_wrench,
                                                 compute_realizability_residual,
-                                                DEFAULT_HEIGHT_BOUNDS, find_static_com,
                                                 REALIZABILITY_TOLERANCE)
 import numpy as np
 import pytest
 import yaml
 
 EXPECTED = {'flat_straight', 'flat_sinusoidal', 'oblique', 'sinusoidal_ground', 'stairs',
-            'stairs_slow', 'wall_climb', 'wall_climb_vertical', 'box'}
+            'stairs_slow', 'wall_climb', 'wall_climb_vertical', 'box', 'chimney'}
 MASS = 50.0
 GRAVITY = np.array([0.0, 0.0, -9.81])
 BAND_TOLERANCE = 1e-9
@@ -52,7 +53,7 @@ def _schedule(scenario):
 
 def _bounds(scenario):
     """Return the scenario's height bounds."""
-    return scenario.planner_overrides.get('height_bounds', DEFAULT_HEIGHT_BOUNDS)
+    return scenario.planner_overrides.get('height_bounds', DEFAULTS.height_bounds)
 
 
 def _write(tmp_path, text, name='bad.yaml'):

@@ -15,23 +15,26 @@
 """The written-out Jacobian and Hessian of the CoM problem equal CasADi's derivatives."""
 
 import casadi as ca
+from giwc_planner.ocp.formulations import make_formulation, Shape
 from giwc_planner.ocp.structure import OcpStructure
 from giwc_planner.settings import DEFAULTS
 import numpy as np
 import pytest
 
+# Formulation and shape per case; 'auto' is the hybrid, here with force-closure (row-free)
+# steps 2, 3 and 6 (the last one).
 CASES = {
-    'face': {'width': 0, 'face_rows': (16, 38, 0, 38, 16, 16, 5)},
-    'span': {'width': 2},
-    'contact_wrench': {'width': 2, 'slot_counts': (2, 1, 1, 2, 2, 1, 2)},
+    'face': ('face', Shape(0, (16, 38, 0, 38, 16, 16, 5))),
+    'span': ('span', Shape(2)),
+    'contact_wrench': ('contact_wrench', Shape(2, (2, 1, 1, 2, 2, 1, 2))),
+    'auto': ('auto', Shape(2, (0, 0, -1, -1, 0, 0, -1))),
 }
 
 
-def build(formulation: str, velocity_axis: bool) -> OcpStructure:
+def build(case: str, velocity_axis: bool) -> OcpStructure:
     """Build a 6-step structure of a formulation."""
-    case = CASES[formulation]
-    return OcpStructure(6, formulation, case['width'], velocity_axis, DEFAULTS,
-                        case.get('face_rows'), case.get('slot_counts'))
+    name, shape = CASES[case]
+    return OcpStructure(6, make_formulation(name), shape, velocity_axis, DEFAULTS)
 
 
 @pytest.mark.parametrize('velocity_axis', [False, True])

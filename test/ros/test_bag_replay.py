@@ -189,8 +189,11 @@ def test_recording_read_by_rosbags(node, runs, bag):
 def test_status_values_round_trip(runs):
     """Every plan's status carries its steps, formulation ('auto' resolved) and status."""
     expected = {'box': 'span', 'flat_straight': 'span', 'oblique': 'span', 'stairs': 'span',
-                'wall_climb': 'face'}
+                'wall_climb': 'hybrid'}
     for name, (_, status, _, _, stamp_ns) in runs.items():
         assert status['sequence_stamp'] == str(stamp_ns)
         assert status['formulation'] == expected[name]
         assert int(status['steps']) > 0
+        # Published only after the independent check of every step, which it reports.
+        assert 0.0 <= float(status['verification']) <= 1e-6
+        assert float(status['verify_time_s']) > 0.0

@@ -41,6 +41,8 @@ def test_plan_writes_bag_figures_and_json(tmp_path):
         assert key in record
     assert record['status'] == 'ok' and record['steps'] == 73
     assert record['lp_max_residual'] <= 1e-6
+    # The planner's own independent check ran on every step, and says by how much.
+    assert 0.0 <= record['verification'] <= 1e-6 and record['verify_time_s'] > 0.0
     topics = {}
     for message in read_ros2_messages(record['mcap']):
         topics[message.channel.topic] = message.ros_msg

@@ -22,7 +22,7 @@ from typing import List, Tuple
 from giwc_planner.formats.scenarios import load_scenario
 from giwc_planner.geometry.contact import ContactSurface
 from giwc_planner.geometry.schedule import ContactPhase, ContactSequence
-from giwc_planner.ocp.structure import Plan
+from giwc_planner.plan import Plan
 from giwc_planner.planner import Planner
 from giwc_planner.settings import DEFAULTS
 from giwc_planner.tools import plotting

@@ -12,19 +12,20 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Tests of the independent check: span-form realizability, static CoM search, height band."""
+"""Tests of the independent check: span-form realizability by LP and by NNLS, per plan."""
 
 import math
 
 from giwc_planner.cones.giwc import compute_cone_distance
+from giwc_planner.exceptions import ContactError
 from giwc_planner.geometry.contact import make_surface
 from giwc_planner.geometry.schedule import compute_stance_schedule, ContactPhase, ContactSequence
-from giwc_planner.verify.contact_forces import (check_trajectory, compute_contact_wrench,
-                                                compute_height_band,
+from giwc_planner.verify.contact_forces import (check_plan, check_trajectory,
+                                                compute_contact_wrench,
                                                 compute_realizability_residual,
                                                 compute_realizability_residuals,
-                                                compute_vertex_force_generators, find_static_com,
-                                                find_static_com_near, REALIZABILITY_TOLERANCE)
+                                                compute_vertex_force_generators,
+                                                REALIZABILITY_TOLERANCE)
 import numpy as np
 import pytest
 from scipy.optimize import linprog
@@ -153,32 +154,6 @@ def test_batched_residuals_match_single_calls():
     np.testing.assert_allclose(batched, single, atol=1e-9)
 
 
-def test_find_static_com_is_above_support():
-    """A flat stance has a static CoM inside the band whose xy lies over the feet."""
-    com = find_static_com(_flat_feet(), MASS, GRAVITY, 0.4, 0.7)
-    assert com is not None
-    assert 0.4 - 1e-9 <= com[2] <= 0.7 + 1e-9
-    assert abs(com[0]) <= 0.21 + 1e-9 and abs(com[1]) <= 0.12 + 1e-9
-    wrench = compute_contact_wrench(com, np.zeros(3), MASS, GRAVITY)
-    assert compute_realizability_residual(_flat_feet(), wrench) <= REALIZABILITY_TOLERANCE
-
-
-def test_find_static_com_impossible_returns_none():
-    """An empty band, or an xy box away from the feet, admits no static CoM."""
-    assert find_static_com(_flat_feet(), MASS, GRAVITY, 0.7, 0.4) is None
-    assert find_static_com(_flat_feet(), MASS, GRAVITY, 0.4, 0.7,
-                           xy_box=(0.5, 1.0, 0.0, 0.1)) is None
-
-
-def test_find_static_com_near_projects_target():
-    """A feasible target is returned as is; an outside one moves to the support edge."""
-    feet = _flat_feet()
-    com = find_static_com_near(feet, MASS, GRAVITY, 0.4, 0.7, [0.05, 0.02, 0.6])
-    np.testing.assert_allclose(com, [0.05, 0.02, 0.6], atol=1e-7)
-    com = find_static_com_near(feet, MASS, GRAVITY, 0.4, 0.7, [0.0, 0.5, 1.0])
-    np.testing.assert_allclose(com, [0.0, 0.12, 0.7], atol=1e-7)
-
-
 def test_check_trajectory_finds_worst_step():
     """Standing still passes; one large sideways acceleration fails at that step."""
     feet = _flat_feet()
@@ -206,13 +181,6 @@ def test_check_trajectory_final_step_is_static():
     assert result.worst_step == 2 and not result.passed
 
 
-def test_height_band_uses_lowest_center():
-    """The band is offset from the lowest active contact center."""
-    surfaces = [make_surface([0.0, 0.0, 0.3]), make_surface([0.0, 0.3, 0.1])]
-    assert compute_height_band(surfaces) == pytest.approx((0.5, 0.8))
-    assert compute_height_band(surfaces, (0.6, 0.7)) == pytest.approx((0.7, 0.8))
-
-
 def test_cone_distance_agrees_with_the_lp():
     """compute_cone_distance (NNLS, used by the planner) classifies wrenches as the LP does."""
     surfaces = [make_surface([0.0, 0.1, 0.0]), make_surface([0.3, -0.1, 0.1], [0.0, 0.2, 0.3])]
@@ -229,3 +197,53 @@ def test_cone_distance_agrees_with_the_lp():
         else:
             assert (distance <= 1e-6) == (residual <= 1e-6), (distance, residual)
     assert agree >= 190
+
+
+def _standing(feet, horizon=1.0):
+    """Return a sequence standing on ``feet`` and its schedule at 0.1 s."""
+    sequence = ContactSequence(phases=tuple(ContactPhase(s, 0.0, horizon) for s in feet),
+                               goal=[0.0, 0.0, 0.7])
+    return sequence, compute_stance_schedule(sequence, 0.1)
+
+
+def test_check_plan_agrees_with_the_lp():
+    """The NNLS check and the reference LP classify the same steps as realizable."""
+    sequence, schedule = _standing(_flat_feet())
+    rng = np.random.default_rng(11)
+    positions = np.tile([0.0, 0.0, 0.7], (11, 1)) + rng.normal(0.0, 0.1, (11, 3))
+    accelerations = rng.normal(0.0, 4.0, (11, 3))
+    accelerations[-1] = 0.0
+    check = check_plan(sequence, schedule, positions, accelerations, MASS, GRAVITY)
+    lp = check_trajectory(sequence, schedule, positions, accelerations[:-1], MASS, GRAVITY)
+    inside_nnls = check.residuals <= 1e-9
+    inside_lp = lp.residuals <= 1e-9
+    assert np.array_equal(inside_nnls, inside_lp)
+    assert inside_nnls.any() and not inside_nnls.all(), 'both kinds of steps are sampled'
+    assert check.max_residual == pytest.approx(check.residuals.max())
+    assert check.worst_step == int(np.argmax(check.residuals)) and check.time_s > 0.0
+
+
+def test_check_plan_residual_is_the_missing_body_weight():
+    """A CoM 1 m beside the feet at rest fails; a small excess fails by a small residual."""
+    sequence, schedule = _standing(_flat_feet(), 0.1)
+    positions = np.array([[0.0, 0.0, 0.7], [1.0, 0.0, 0.7]])
+    check = check_plan(sequence, schedule, positions, np.zeros((2, 3)), MASS, GRAVITY)
+    assert check.residuals[0] <= 1e-12 and not check.passed
+    # Torques are divided by the stance radius (0.21 m): 0.8 m of lever arm is several
+    # body weights of edge force missing.
+    assert check.worst_step == 1 and check.max_residual > 1.0
+    just_out = np.array([[0.0, 0.0, 0.7], [0.213, 0.0, 0.7]])  # 3 mm past the outer edge
+    check = check_plan(sequence, schedule, just_out, np.zeros((2, 3)), MASS, GRAVITY)
+    assert check.worst_step == 1 and 1e-3 < check.max_residual < 0.05
+    # Accelerating sideways faster than friction allows fails too.
+    sideways = np.array([[0.0, 0.0, 0.7], [0.0, 0.0, 0.7]])
+    accelerations = np.array([[9.81 * 1.65, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    check = check_plan(sequence, schedule, sideways, accelerations, MASS, GRAVITY)
+    assert check.worst_step == 0 and check.max_residual > 0.3
+
+
+def test_check_plan_rejects_wrong_shapes():
+    """Arrays that do not match the schedule raise ContactError."""
+    sequence, schedule = _standing(_flat_feet())
+    with pytest.raises(ContactError):
+        check_plan(sequence, schedule, np.zeros((3, 3)), np.zeros((11, 3)), MASS, GRAVITY)
