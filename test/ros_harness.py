@@ -38,7 +38,8 @@ from giwc_planner.formats.encoding import SLOT_STAMP_NANOSEC, SLOT_STAMP_SEC
 from giwc_planner.formats.stamps import split_stamp
 from giwc_planner.ros.messages import ns_to_stamp, stamp_to_ns
 from giwc_planner.ros.plan_messages import status_values
-from giwc_planner.ros.planner_node import LATCHED_QOS, MESSAGE_TYPES, RELIABLE_QOS
+from giwc_planner.ros.planner_node import MESSAGE_TYPES
+from giwc_planner.ros.qos import topic_profile
 from mcap.reader import make_reader
 from nav_msgs.msg import Odometry, Path as PathMsg
 import rclpy
@@ -243,18 +244,19 @@ class Client:
         self.outputs: Dict[str, List] = {'com_path': [], 'com_trajectory': [],
                                          'contact_markers': []}
         self.poses_pub = self.node.create_publisher(PoseArray, 'contact_sequence',
-                                                    RELIABLE_QOS)
+                                                    topic_profile('contact_sequence'))
         self.dims_pub = self.node.create_publisher(Float64MultiArray, 'contact_sequence/dims',
-                                                   RELIABLE_QOS)
-        self.com_state_pub = self.node.create_publisher(Odometry, 'com_state', RELIABLE_QOS)
+                                                   topic_profile('contact_sequence'))
+        self.com_state_pub = self.node.create_publisher(Odometry, 'com_state',
+                                                     topic_profile('contact_sequence'))
         self.publishers = {'contact_sequence': self.poses_pub,
                            'contact_sequence/dims': self.dims_pub,
                            'com_state': self.com_state_pub}
         self.status_sub = self.node.create_subscription(
-            DiagnosticArray, 'planner_status', self._on_status, RELIABLE_QOS)
+            DiagnosticArray, 'planner_status', self._on_status, topic_profile('planner_status'))
         self.output_subs = {
             topic: self.node.create_subscription(
-                MESSAGE_TYPES[topic], topic, self.outputs[topic].append, LATCHED_QOS)
+                MESSAGE_TYPES[topic], topic, self.outputs[topic].append, topic_profile(topic))
             for topic in self.outputs}
         self._parameter_client = None
 
@@ -392,7 +394,7 @@ class Client:
         """Subscribe ``topic`` now (latched QoS) and return what arrives within the timeout."""
         received = []
         subscription = self.node.create_subscription(MESSAGE_TYPES[topic], topic,
-                                                     received.append, LATCHED_QOS)
+                                                     received.append, topic_profile(topic))
         try:
             self.spin_until(lambda: received, timeout_s)
             self.spin_for(0.3)

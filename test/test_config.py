@@ -17,7 +17,7 @@
 from pathlib import Path
 
 from giwc_planner.exceptions import ParameterError
-from giwc_planner.ros.plan_messages import TOPICS
+from giwc_planner.formats.topics import TOPICS
 from giwc_planner.ros.planner_node import NODE_DEFAULTS
 from giwc_planner.settings import DEFAULTS, load_parameters_file, settings_from_parameters
 import pytest

@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-ROS message layer of the contact-sequence encoding (message classes only, no rclpy).
+ROS message layer of the contact-sequence encoding (message classes, no rclpy node).
 
 Publishing a sequence from another node takes three lines::
 
@@ -25,19 +25,19 @@ on the topics :data:`~giwc_planner.formats.encoding.POSES_TOPIC` and
 :data:`~giwc_planner.formats.encoding.DIMS_TOPIC`. The layout is ``msg_defs/ContactSequence.md``.
 """
 
-from array import array
-from typing import List, Optional, Sequence, Tuple
+from typing import Optional, Sequence, Tuple
 
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Pose, PoseArray
 import numpy as np
-from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_msgs.msg import Float64MultiArray
 
+from .conversion import to_message
 from ..exceptions import EncodingError
 from ..formats.encoding import build_sequence, decode_dims, DecodedDims, DEFAULT_MAX_SURFACES
-from ..formats.encoding import encode_dims, read_dims_stamp
-from ..formats.pose_arrays import sequence_to_pose_arrays
-from ..formats.stamps import check_stamp_ns, join_stamp, split_stamp
+from ..formats.encoding import read_dims_stamp
+from ..formats.messages import encode_sequence, stamp
+from ..formats.stamps import check_stamp_ns, join_stamp
 from ..geometry.schedule import ContactSequence
 
 
@@ -79,35 +79,7 @@ def ns_to_stamp(stamp_ns: int) -> Time:
         If ``stamp_ns`` is not a valid stamp.
 
     """
-    sec, nanosec = split_stamp(stamp_ns)
-    return Time(sec=sec, nanosec=nanosec)
-
-
-def arrays_to_poses(positions: np.ndarray, quaternions: np.ndarray) -> List[Pose]:
-    """
-    Build ``geometry_msgs/Pose`` messages from arrays.
-
-    Parameters
-    ----------
-    positions : np.ndarray
-        Shape (n, 3) [m].
-    quaternions : np.ndarray
-        Shape (n, 4), ``(x, y, z, w)``.
-
-    Returns
-    -------
-    list of Pose
-        One pose per row.
-
-    """
-    poses = []
-    for position, quaternion in zip(positions, quaternions):
-        pose = Pose()
-        pose.position.x, pose.position.y, pose.position.z = (float(v) for v in position)
-        (pose.orientation.x, pose.orientation.y, pose.orientation.z,
-         pose.orientation.w) = (float(v) for v in quaternion)
-        poses.append(pose)
-    return poses
+    return Time(**stamp(stamp_ns))
 
 
 def poses_to_arrays(poses: Sequence[Pose]) -> Tuple[np.ndarray, np.ndarray]:
@@ -144,8 +116,8 @@ def encode_sequence_messages(sequence: ContactSequence, stamp_ns: int,
     sequence : ContactSequence
         The sequence, expressed in ``frame_id``.
     stamp_ns : int
-        Identity of the sequence [ns] (for example the node clock's now); both messages carry
-        it. Use a new stamp for every new sequence.
+        Identity of the sequence [ns], the time of its t = 0 (for example the node clock's
+        now); both messages carry it. Use a new stamp for every new sequence.
     frame_id : str
         Planning frame, non-empty.
 
@@ -162,22 +134,9 @@ def encode_sequence_messages(sequence: ContactSequence, stamp_ns: int,
         If the stamp or frame is invalid, or the sequence cannot be encoded.
 
     """
-    if not isinstance(frame_id, str) or not frame_id:
-        raise EncodingError(f'empty frame_id: the planning frame must be named, got {frame_id!r}')
-    layout = encode_dims(sequence, stamp_ns)
-    pose_array = PoseArray()
-    pose_array.header.frame_id = frame_id
-    pose_array.header.stamp = ns_to_stamp(stamp_ns)
-    pose_array.poses = arrays_to_poses(*sequence_to_pose_arrays(sequence))
-    dims = Float64MultiArray()
-    dims.layout.dim = [MultiArrayDimension(label=label, size=size, stride=stride)
-                       for label, size, stride in zip(layout.labels, layout.sizes,
-                                                      layout.strides)]
-    dims.layout.data_offset = layout.data_offset
-    values = array('d')
-    values.frombytes(np.ascontiguousarray(layout.data, dtype=np.float64).tobytes())
-    dims.data = values
-    return pose_array, dims
+    poses, dims = encode_sequence(sequence, stamp_ns, frame_id)
+    return (to_message('geometry_msgs/msg/PoseArray', poses),
+            to_message('std_msgs/msg/Float64MultiArray', dims))
 
 
 def decode_dims_message(dims_msg: Float64MultiArray,

@@ -33,26 +33,25 @@ import threading
 import time
 from typing import Dict, List, Optional
 
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
-from nav_msgs.msg import Odometry, Path
+from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
-from trajectory_msgs.msg import MultiDOFJointTrajectory
-from visualization_msgs.msg import MarkerArray
 
+from .conversion import message_class
 from .messages import decode_dims_message, decode_sequence_messages, dims_stamp_ns, stamp_to_ns
-from .plan_messages import (make_status, plan_summary, plan_to_markers, plan_to_path,
-                            plan_to_trajectory, TOPICS)
+from .plan_messages import make_status, plan_to_messages
+from .qos import topic_profile
 from .topic_recorder import make_run_directory, TopicRecorder
 from ..exceptions import failure_status, GiwcPlannerError, ParameterError, RecordingError
+from ..formats import messages
 from ..formats.pairing import SequencePairer
+from ..formats.topics import TOPICS
 from ..geometry.schedule import ContactSequence
 from ..planner import Planner
 from ..runtime.worker import LatestJobWorker
@@ -67,20 +66,7 @@ NODE_DEFAULTS = {
     'com_state_timeout': 0.5,
 }
 
-#: Latched outputs: a subscriber started later (RViz) still gets the last plan.
-LATCHED_QOS = QoSProfile(depth=1, history=HistoryPolicy.KEEP_LAST,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
-#: Inputs and status.
-RELIABLE_QOS = QoSProfile(depth=10, history=HistoryPolicy.KEEP_LAST,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.VOLATILE)
-QOS_BY_KIND = {'latched': LATCHED_QOS, 'reliable': RELIABLE_QOS}
-MESSAGE_TYPES = {
-    'contact_sequence': PoseArray, 'contact_sequence/dims': Float64MultiArray,
-    'com_state': Odometry, 'com_path': Path, 'com_trajectory': MultiDOFJointTrajectory,
-    'contact_markers': MarkerArray, 'planner_status': DiagnosticArray,
-}
+MESSAGE_TYPES = {name: message_class(topic.type_name) for name, topic in TOPICS.items()}
 #: Period of the pairing-expiry timer [s].
 EXPIRY_PERIOD_S = 0.2
 
@@ -128,13 +114,13 @@ class PlannerNode(Node):
         self._output_publishers = {}
         for topic in ('com_path', 'com_trajectory', 'contact_markers', 'planner_status'):
             self._output_publishers[topic] = self.create_publisher(
-                MESSAGE_TYPES[topic], self._topic(topic), QOS_BY_KIND[TOPICS[topic][1]])
+                MESSAGE_TYPES[topic], self._topic(topic), topic_profile(topic))
         self.create_subscription(PoseArray, self._topic('contact_sequence'),
-                                 self.poses_callback, RELIABLE_QOS)
+                                 self.poses_callback, topic_profile('contact_sequence'))
         self.create_subscription(Float64MultiArray, self._topic('contact_sequence/dims'),
-                                 self.dims_callback, RELIABLE_QOS)
+                                 self.dims_callback, topic_profile('contact_sequence/dims'))
         self.create_subscription(Odometry, self._topic('com_state'), self.com_state_callback,
-                                 RELIABLE_QOS)
+                                 topic_profile('com_state'))
         self.create_service(Trigger, '~/replan', self.replan_callback)
         self.create_timer(EXPIRY_PERIOD_S, self.expiry_timer_callback)
         self.add_on_set_parameters_callback(self.parameters_callback)
@@ -382,9 +368,7 @@ class PlannerNode(Node):
             return
         now_ns = self.get_clock().now().nanoseconds
         frame = self._param('frame_id')
-        outputs = {'com_path': plan_to_path(plan, frame, now_ns),
-                   'com_trajectory': plan_to_trajectory(plan, frame, now_ns),
-                   'contact_markers': plan_to_markers(plan, job.sequence, frame, now_ns)}
+        outputs = dict(plan_to_messages(plan, job.sequence, frame, now_ns))
         for topic, message in outputs.items():
             self._output_publishers[topic].publish(message)
             self._record(job.recorder, topic, message, now_ns)
@@ -392,7 +376,7 @@ class PlannerNode(Node):
             'ok', 'planned', f'sequence {job.stamp_ns}: planned {plan.num_steps} steps in '
             f'{time.perf_counter() - begin:.3f} s ({job.reason}'
             f'{", from com_state" if start is not None else ""})', job.stamp_ns, job.recorder,
-            plan_time_s=f'{time.perf_counter() - begin:.6f}', **plan_summary(plan))
+            plan_time_s=f'{time.perf_counter() - begin:.6f}', **messages.plan_summary(plan))
         self._close_run(job.recorder)
 
     def _drop_job(self, job: PlanJob, generation: int):

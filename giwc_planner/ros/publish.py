@@ -39,7 +39,7 @@ from std_msgs.msg import Float64MultiArray
 
 from .messages import encode_sequence_messages
 from .plan_messages import status_values
-from .planner_node import LATCHED_QOS, RELIABLE_QOS
+from .qos import topic_profile
 from ..exceptions import GiwcPlannerError
 from ..formats.scenarios import load_scenario
 
@@ -75,12 +75,14 @@ def main(argv: Optional[List[str]] = None) -> int:
     node = rclpy.create_node('giwc_publish')
     statuses, paths = [], []
     try:
-        poses_publisher = node.create_publisher(PoseArray, 'contact_sequence', RELIABLE_QOS)
+        poses_publisher = node.create_publisher(PoseArray, 'contact_sequence',
+                                                topic_profile('contact_sequence'))
         dims_publisher = node.create_publisher(Float64MultiArray, 'contact_sequence/dims',
-                                               RELIABLE_QOS)
+                                               topic_profile('contact_sequence/dims'))
         node.create_subscription(DiagnosticArray, 'planner_status',
-                                 lambda m: statuses.append(status_values(m)), RELIABLE_QOS)
-        node.create_subscription(Path, 'com_path', paths.append, LATCHED_QOS)
+                                 lambda m: statuses.append(status_values(m)),
+                                 topic_profile('planner_status'))
+        node.create_subscription(Path, 'com_path', paths.append, topic_profile('com_path'))
         if not _spin_until(node, lambda: poses_publisher.get_subscription_count() > 0
                            and dims_publisher.get_subscription_count() > 0,
                            args.discovery_timeout):

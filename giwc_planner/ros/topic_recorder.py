@@ -16,7 +16,7 @@
 Record ROS messages of the planner's topics into a rosbag2 MCAP bag.
 
 A thin layer over :class:`giwc_planner.recording.recorder.BagRecorder` (which takes CDR bytes):
-it knows the planner's topics (:data:`giwc_planner.ros.plan_messages.TOPICS`), registers each
+it knows the planner's topics (:data:`giwc_planner.formats.topics.TOPICS`), registers each
 with the QoS it is offered with, and serializes message objects with rclpy's CDR
 serializer (no ROS graph needed).
 """
@@ -27,12 +27,8 @@ from typing import Optional
 
 from rclpy.serialization import serialize_message
 
-from .plan_messages import TOPICS
-from ..recording.bag_metadata import latched_qos_yaml, reliable_qos_yaml
+from ..formats.topics import offered_qos_yaml, TOPICS
 from ..recording.recorder import BagRecorder
-
-#: QoS kind of :data:`TOPICS` -> offered_qos_profiles YAML written in the bag.
-QOS_YAML = {'latched': latched_qos_yaml(1), 'reliable': reliable_qos_yaml(10)}
 
 
 def make_run_directory(root: str, label: str = 'run', now_ns: Optional[int] = None) -> str:
@@ -103,8 +99,7 @@ class TopicRecorder:
 
         """
         if topic not in self._registered:
-            type_name, qos_kind = TOPICS[topic]
-            self.bag.add_topic('/' + topic, type_name, QOS_YAML[qos_kind])
+            self.bag.add_topic('/' + topic, TOPICS[topic].type_name, offered_qos_yaml(topic))
             self._registered.add(topic)
         self.bag.write('/' + topic, serialize_message(message), log_time_ns, publish_time_ns)
 

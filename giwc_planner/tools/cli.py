@@ -34,12 +34,12 @@ import time
 from typing import Dict, List, Optional
 
 from ..exceptions import failure_status, GiwcPlannerError
+from ..formats import messages
+from ..formats.cdr import serialize
 from ..formats.scenarios import list_scenarios, load_scenario
+from ..formats.topics import offered_qos_yaml, TOPICS
 from ..planner import Planner
-from ..ros.messages import encode_sequence_messages
-from ..ros.plan_messages import (make_status, plan_summary, plan_to_markers, plan_to_path,
-                                 plan_to_trajectory)
-from ..ros.topic_recorder import TopicRecorder
+from ..recording.recorder import BagRecorder
 from ..settings import FORMULATION_CHOICES, load_parameters_file, settings_from_parameters
 from ..verify.contact_forces import check_trajectory
 
@@ -53,21 +53,26 @@ def _finite(value: float) -> Optional[float]:
     return value if isinstance(value, (int, float)) and math.isfinite(value) else None
 
 
-def _record(path: str, sequence, plan, status_message, stamp_ns: int) -> str:
-    """Write the input and output messages of one run; return the .mcap path."""
-    poses, dims = encode_sequence_messages(sequence, stamp_ns, FRAME_ID)
-    with TopicRecorder(path) as recorder:
-        recorder.record('contact_sequence', poses, stamp_ns)
-        recorder.record('contact_sequence/dims', dims, stamp_ns)
-        out_ns = stamp_ns + 1
-        if plan is not None:
-            recorder.record('com_path', plan_to_path(plan, FRAME_ID, stamp_ns), out_ns)
-            recorder.record('com_trajectory', plan_to_trajectory(plan, FRAME_ID, stamp_ns),
-                            out_ns)
-            recorder.record('contact_markers',
-                            plan_to_markers(plan, sequence, FRAME_ID, stamp_ns), out_ns)
-        recorder.record('planner_status', status_message, out_ns)
-        return recorder.bag.mcap_path
+def _record(path: str, sequence, plan, status_message: Dict, stamp_ns: int) -> str:
+    """
+    Write the input and output messages of one run; return the .mcap path.
+
+    The messages are the node's (same topics, types and QoS), serialized without ROS.
+    """
+    poses, dims = messages.encode_sequence(sequence, stamp_ns, FRAME_ID)
+    written = [('contact_sequence', poses, stamp_ns), ('contact_sequence/dims', dims, stamp_ns)]
+    out_ns = stamp_ns + 1
+    if plan is not None:
+        written += [(topic, message, out_ns) for topic, message
+                    in messages.plan_messages(plan, sequence, FRAME_ID, stamp_ns)]
+    written.append(('planner_status', status_message, out_ns))
+    with BagRecorder(path) as bag:
+        for topic, message, log_time_ns in written:
+            type_name = TOPICS[topic].type_name
+            if bag.topic_record('/' + topic) is None:
+                bag.add_topic('/' + topic, type_name, offered_qos_yaml(topic))
+            bag.write('/' + topic, serialize(type_name, message), log_time_ns)
+        return bag.mcap_path
 
 
 def run(argv: Optional[List[str]] = None) -> Dict[str, object]:
@@ -133,9 +138,10 @@ def run(argv: Optional[List[str]] = None) -> Dict[str, object]:
     if sequence is not None:
         out_dir = os.path.abspath(args.out)
         stamp_ns = time.time_ns()
-        values = plan_summary(plan) if plan is not None else {'status': record['status']}
+        values = messages.plan_summary(plan) if plan is not None \
+            else {'status': record['status']}
         level = 'ok' if record['status'] == 'ok' else 'error'
-        status_message = make_status(level, str(record['message']), values, stamp_ns)
+        status_message = messages.status(level, str(record['message']), values, stamp_ns)
         try:
             os.makedirs(out_dir, exist_ok=True)
             bag = os.path.join(out_dir, f'{record["scenario"]}_{stamp_ns}')

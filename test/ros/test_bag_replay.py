@@ -26,7 +26,8 @@ from pathlib import Path
 
 from giwc_planner.geometry.schedule import compute_stance_schedule
 from giwc_planner.ros.messages import decode_sequence_messages
-from giwc_planner.ros.plan_messages import TOPICS, trajectory_to_arrays
+from giwc_planner.formats.topics import TOPICS
+from giwc_planner.ros.plan_messages import trajectory_to_arrays
 from giwc_planner.verify.contact_forces import check_trajectory
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
@@ -171,12 +172,12 @@ def test_recording_read_by_rosbags(node, runs, bag):
                 typestore.deserialize_cdr(raw, connection.msgtype))
     assert set(connections) == {'/' + t for t in TOPICS if t != 'com_state'}
     for topic, connection in connections.items():
-        type_name, qos_kind = TOPICS[topic[1:]]
+        type_name, qos = TOPICS[topic[1:]].type_name, TOPICS[topic[1:]].qos
         assert connection.msgtype == type_name
         assert connection.digest == typestore.hash_rihs01(type_name)
         profiles = connection.ext.offered_qos_profiles
         assert len(profiles) == 1 and profiles[0].reliability.name == 'RELIABLE'
-        expected = ('TRANSIENT_LOCAL', 1) if qos_kind == 'latched' else ('VOLATILE', 10)
+        expected = ('TRANSIENT_LOCAL', 1) if qos.transient_local else ('VOLATILE', 10)
         assert (profiles[0].durability.name, profiles[0].depth) == expected
     assert_same_inputs(messages['/contact_sequence'][0], messages['/contact_sequence/dims'][0],
                        sent)
