@@ -248,7 +248,7 @@ class Client:
         self.dims_pub = self.node.create_publisher(Float64MultiArray, 'contact_sequence/dims',
                                                    topic_profile('contact_sequence'))
         self.com_state_pub = self.node.create_publisher(Odometry, 'com_state',
-                                                     topic_profile('contact_sequence'))
+                                                        topic_profile('contact_sequence'))
         self.publishers = {'contact_sequence': self.poses_pub,
                            'contact_sequence/dims': self.dims_pub,
                            'com_state': self.com_state_pub}

@@ -12,9 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""
-The planner topics' QoS as rclpy profiles, from the one table of :mod:`giwc_planner.formats.topics`.
-"""
+"""The topics' QoS as rclpy profiles, from the table of :mod:`giwc_planner.formats.topics`."""
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
