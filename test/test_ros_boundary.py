@@ -28,7 +28,7 @@ ROS_MODULES = ('rclpy', 'rosidl_runtime_py', 'builtin_interfaces', 'diagnostic_m
                'geometry_msgs', 'nav_msgs', 'rcl_interfaces', 'std_msgs', 'std_srvs',
                'trajectory_msgs', 'visualization_msgs', 'sensor_msgs')
 #: Run by a child Python before anything else: ROS modules cannot be imported.
-BLOCKER = f'''
+BLOCKER = f"""
 import importlib.abc, sys
 BLOCKED = {ROS_MODULES!r}
 class Blocker(importlib.abc.MetaPathFinder):
@@ -36,7 +36,7 @@ class Blocker(importlib.abc.MetaPathFinder):
         if name.split('.')[0] in BLOCKED:
             raise ImportError(f'ROS module {{name}} imported outside the ROS layer')
 sys.meta_path.insert(0, Blocker())
-'''
+"""
 
 
 def _modules_outside_ros():
