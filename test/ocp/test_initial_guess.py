@@ -68,9 +68,28 @@ def test_bounded_least_squares_matches_scipy_bvls(seed):
     np.testing.assert_allclose(z, reference.x, atol=1e-7)
 
 
+def assert_kkt_optimal(rows, target, lower, upper, z, tolerance=1e-7):
+    """
+    Check that ``z`` minimizes ``|rows z - target|^2`` on the box: the KKT conditions.
+
+    The problem is convex, so they are sufficient: the gradient vanishes on free entries,
+    is >= 0 where ``z`` sits at its lower bound and <= 0 at its upper bound.
+    """
+    gradient = rows.T @ (rows @ z - target)
+    scale = max(1.0, float(np.max(np.abs(rows.T @ target))))
+    assert np.all(z >= lower - 1e-9) and np.all(z <= upper + 1e-9)
+    at_lower = z <= lower + 1e-9
+    at_upper = z >= upper - 1e-9
+    free = ~at_lower & ~at_upper
+    assert np.all(np.abs(gradient[free]) <= tolerance * scale)
+    assert np.all(gradient[at_lower & ~at_upper] >= -tolerance * scale)
+    assert np.all(gradient[at_upper & ~at_lower] <= tolerance * scale)
+    return int(np.count_nonzero(~free))
+
+
 @pytest.mark.parametrize('seed', range(3))
 def test_long_stepped_floors_converge(seed):
-    """400 steps over random floor steps: the method converges to BVLS's minimum."""
+    """400 steps over random floor steps: the result meets the KKT conditions of the box QP."""
     rng = np.random.default_rng(seed)
     n = 400
     floors = np.repeat(rng.choice([0.0, 0.15, 0.3], size=n // 10 + 1), 10)[:n + 1]
@@ -83,11 +102,9 @@ def test_long_stepped_floors_converge(seed):
     target = -rows[:, [0, 1, n]] @ np.array([floors[0], floors[0], floors[-1]]) - 0.7 * (
         rows[:, [0, 1, n]].sum(axis=1))
     z, converged = solve_bounded_least_squares(rows[:, 2:n], target, lower, upper)
-    reference = lsq_linear(rows[:, 2:n], target, bounds=(lower, upper), method='bvls',
-                           tol=1e-12)
     assert converged
-    cost, best = (np.sum((rows[:, 2:n] @ v - target) ** 2) for v in (z, reference.x))
-    assert cost <= best * (1.0 + 1e-9) + 1e-12
+    # Many bounds are active (the floor steps push the path against the band).
+    assert assert_kkt_optimal(rows[:, 2:n], target, lower, upper, z) >= 5
 
 
 def test_unbounded_problem_is_the_linear_solution():
