@@ -24,6 +24,7 @@ from giwc_planner.tools import benchmark
 from giwc_planner.tools.baseline import compute_seed_giwc, solve_baseline
 from giwc_planner.verify.contact_forces import check_trajectory
 import numpy as np
+import pytest
 
 HEADER_KEYS = ('date', 'cpu', 'cpu_count', 'python', 'numpy', 'casadi', 'ipopt',
                'planner_settings', 'planner_ipopt_options', 'repeats', 'baseline_repeats')
@@ -91,6 +92,7 @@ def test_seed_cone_matches_the_verified_cone():
                 assert agree >= 0.99, (name, stance, agree)
 
 
+@pytest.mark.ros
 def test_latency_mode_runs_the_node(tmp_path, monkeypatch):
     """--latency-only starts planner_node, answers every message and reports the overhead."""
     # run_latency picks its own ROS_DOMAIN_ID; monkeypatch restores the environment after.
