@@ -13,7 +13,28 @@
 # limitations under the License.
 
 """
-Running plans for the node.
+Running plans for the node, off its threads and outside its process.
 
-The planning worker: plans run off the callback threads, newest request first.
+:class:`PlanningService` (``service.py``) runs plans in a supervised child process
+(``child.py``, driven through ``process.py`` and ``supervision.py``): newest job first,
+with a wall-time limit, memory limits and crash recovery; results are :class:`JobResult`
+(``results.py``). :class:`LatestJobWorker` (``worker.py``) is the former in-process thread
+worker, kept until the node has moved to the service.
 """
+
+from .results import JobResult, PlanningProcessError, ServiceStats
+from .service import (DEFAULT_FACTORY, DEFAULT_MEMORY_LIMIT_BYTES, DEFAULT_PLAN_TIMEOUT_S,
+                      DEFAULT_RSS_LIMIT_BYTES, PlanningService)
+from .worker import LatestJobWorker
+
+__all__ = [
+    'DEFAULT_FACTORY',
+    'DEFAULT_MEMORY_LIMIT_BYTES',
+    'DEFAULT_PLAN_TIMEOUT_S',
+    'DEFAULT_RSS_LIMIT_BYTES',
+    'JobResult',
+    'LatestJobWorker',
+    'PlanningProcessError',
+    'PlanningService',
+    'ServiceStats',
+]
