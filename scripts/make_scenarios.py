@@ -30,7 +30,8 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from giwc_planner.formats.scenarios import dump_scenario, Scenario  # noqa: E402
-from giwc_planner.geometry.contact import make_surface  # noqa: E402
+from giwc_planner.geometry.contact import (FOOT_LENGTH, FOOT_MU, FOOT_WIDTH,  # noqa: E402
+                                           make_surface)
 from giwc_planner.geometry.schedule import ContactPhase, ContactSequence  # noqa: E402
 
 OUTPUT_DIR = REPO / 'config' / 'scenarios'
@@ -39,9 +40,9 @@ OUTPUT_DIR = REPO / 'config' / 'scenarios'
 SS_TIME = 0.7
 DS_TIME = 0.3
 STEP_LENGTH = 0.3
-FOOT = (0.24, 0.18)
+FOOT = (FOOT_LENGTH, FOOT_WIDTH)
 HAND = (0.18, 0.18)
-MU = 0.65
+MU = FOOT_MU
 FOOT_OFFSET = 0.12
 
 Footstep = Tuple[str, Sequence[float], Sequence[float]]

@@ -42,7 +42,8 @@ from typing import List, Sequence
 import flint
 import numpy as np
 
-from ..geometry.contact import ContactSurface, quaternion_from_rotation
+from ..geometry.contact import ContactSurface
+from ..geometry.rotations import quaternion_from_rotation
 
 #: Resolution of the rounded geometry: quaternions, relative positions, half sizes and mu
 #: are rounded to multiples of ``2**-GEOMETRY_BITS``.

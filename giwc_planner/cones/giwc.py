@@ -60,7 +60,8 @@ from .force_closure import are_forces_pointed, compute_full_space_residual, FULL
 from .snap import compute_closest_gap, SNAP_ANGLE, snap_surfaces
 from .wrench_cone import compute_surface_face, compute_surface_span, compute_surface_to_world
 from ..exceptions import ConeError
-from ..geometry.contact import compute_skew, ContactSurface
+from ..geometry.contact import ContactSurface
+from ..geometry.rotations import compute_skew
 
 __all__ = ['are_forces_pointed', 'compute_giwc', 'Giwc']
 

@@ -33,7 +33,8 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..geometry.contact import compute_skew, ContactSurface
+from ..geometry.contact import ContactSurface
+from ..geometry.rotations import compute_skew
 
 #: Sign pattern of the four pyramid edges (x, y) of the linearized friction cone.
 PYRAMID_SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])

@@ -40,7 +40,7 @@ from .encoding import encode_dims
 from .pose_arrays import sequence_to_pose_arrays
 from .stamps import split_stamp
 from ..exceptions import EncodingError
-from ..geometry.contact import quaternion_from_rotation
+from ..geometry.rotations import quaternion_from_rotation
 from ..geometry.schedule import ContactSequence
 from ..plan import Plan
 

@@ -57,8 +57,9 @@ import numpy as np
 import yaml
 
 from ..exceptions import ContactError, ScenarioError
-from ..geometry.contact import (ContactSurface, FRICTION_MODELS, make_surface,
-                                rotation_from_quaternion, rotation_from_rpy)
+from ..geometry.contact import (ContactSurface, FOOT_LENGTH, FOOT_MU, FOOT_WIDTH,
+                                FRICTION_MODELS, make_surface)
+from ..geometry.rotations import rotation_from_quaternion, rotation_from_rpy, rpy_from_rotation
 from ..geometry.schedule import compute_stance_schedule, ContactPhase, ContactSequence
 
 #: Keys accepted in a scenario's ``planner`` section.
@@ -78,7 +79,7 @@ CONTACT_KEYS = frozenset({'name', 'center', 'rpy_deg', 'quaternion', 't_on', 't_
     | CONTACT_DEFAULT_KEYS
 
 #: Contact parameters used when neither the contact nor ``contact_defaults`` sets them.
-BUILTIN_CONTACT_DEFAULTS = {'length': 0.24, 'width': 0.18, 'mu': 0.65,
+BUILTIN_CONTACT_DEFAULTS = {'length': FOOT_LENGTH, 'width': FOOT_WIDTH, 'mu': FOOT_MU,
                             'friction_model': 'outer'}
 
 #: Time step [s] used to check switch times when ``planner.dt`` is not given.
@@ -413,30 +414,6 @@ def load_scenario(name_or_path: str) -> Scenario:
     except ScenarioError as error:
         raise ScenarioError(f'{path}: {error}') from error
     return parse_scenario(data, source=str(path), path=str(path))
-
-
-def rpy_from_rotation(rotation: np.ndarray) -> np.ndarray:
-    """
-    Return roll, pitch, yaw [rad] with ``rotation = Rz(yaw) Ry(pitch) Rx(roll)``.
-
-    At the singularity ``|pitch| = 90 deg`` the roll is set to 0.
-
-    Parameters
-    ----------
-    rotation : np.ndarray
-        Shape (3, 3), proper rotation.
-
-    Returns
-    -------
-    np.ndarray
-        Shape (3,), ``(roll, pitch, yaw)`` [rad].
-
-    """
-    m = np.asarray(rotation, dtype=float)
-    pitch = math.atan2(-m[2, 0], math.hypot(m[0, 0], m[1, 0]))
-    if math.hypot(m[0, 0], m[1, 0]) < 1e-9:
-        return np.array([0.0, pitch, math.atan2(-m[0, 1], m[1, 1])])
-    return np.array([math.atan2(m[2, 1], m[2, 2]), pitch, math.atan2(m[1, 0], m[0, 0])])
 
 
 def _round(values: Sequence[float], decimals: int) -> List[float]:

@@ -34,122 +34,18 @@ from typing import List, Optional, Sequence
 
 import numpy as np
 
+from .rotations import (compute_skew, quaternion_from_rotation,  # noqa: F401 (re-exported)
+                        rotation_from_quaternion, rotation_from_rpy, ROTATION_TOLERANCE)
 from ..exceptions import ContactError
+
+#: The report's foot (Table 1): full length and width [m] and friction coefficient [-],
+#: the defaults of :func:`make_surface` and of scenario files.
+FOOT_LENGTH = 0.24
+FOOT_WIDTH = 0.18
+FOOT_MU = 0.65
 
 #: Friction pyramid models: name -> factor applied to mu in the pyramid's half-angle.
 FRICTION_MODELS = {'outer': 1.0, 'inner': 1.0 / math.sqrt(2.0)}
-
-#: Tolerance on ``R^T R = I`` and ``det R = 1`` when validating rotations.
-ROTATION_TOLERANCE = 1e-6
-
-
-def compute_skew(vector: np.ndarray) -> np.ndarray:
-    """
-    Return the skew-symmetric matrix ``S(r)`` with ``S(r) @ f = r x f``.
-
-    Parameters
-    ----------
-    vector : np.ndarray
-        Shape (3,).
-
-    Returns
-    -------
-    np.ndarray
-        Shape (3, 3).
-
-    """
-    x, y, z = vector
-    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-
-
-def rotation_from_quaternion(quaternion: Sequence[float],
-                             tolerance: float = ROTATION_TOLERANCE) -> np.ndarray:
-    """
-    Convert a unit quaternion ``(x, y, z, w)`` (ROS order) to a rotation matrix.
-
-    Parameters
-    ----------
-    quaternion : Sequence[float]
-        ``(x, y, z, w)``; its norm must be 1 within ``tolerance``.
-    tolerance : float
-        Allowed deviation of the norm from 1.
-
-    Returns
-    -------
-    np.ndarray
-        Shape (3, 3), surface-to-world rotation.
-
-    Raises
-    ------
-    ContactError
-        If the quaternion is not finite or not of unit norm.
-
-    """
-    q = np.asarray(quaternion, dtype=float)
-    if q.shape != (4,) or not np.all(np.isfinite(q)):
-        raise ContactError(f'quaternion must be 4 finite numbers, got {quaternion!r}')
-    norm = float(np.linalg.norm(q))
-    if abs(norm - 1.0) > tolerance:
-        raise ContactError(f'quaternion {q.tolist()} is not of unit norm (norm {norm:.9g})')
-    x, y, z, w = q / norm
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
-
-
-def quaternion_from_rotation(rotation: np.ndarray) -> np.ndarray:
-    """
-    Convert a rotation matrix to a unit quaternion ``(x, y, z, w)`` with ``w >= 0``.
-
-    Parameters
-    ----------
-    rotation : np.ndarray
-        Shape (3, 3), proper rotation.
-
-    Returns
-    -------
-    np.ndarray
-        Shape (4,).
-
-    """
-    m = np.asarray(rotation, dtype=float)
-    trace = m[0, 0] + m[1, 1] + m[2, 2]
-    if trace > 0.0:
-        s = 2.0 * math.sqrt(trace + 1.0)
-        q = [(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, s / 4]
-    else:
-        i = int(np.argmax([m[0, 0], m[1, 1], m[2, 2]]))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = 2.0 * math.sqrt(max(1.0 + m[i, i] - m[j, j] - m[k, k], 0.0))
-        q = [0.0, 0.0, 0.0, (m[k, j] - m[j, k]) / s]
-        q[i] = s / 4
-        q[j] = (m[j, i] + m[i, j]) / s
-        q[k] = (m[k, i] + m[i, k]) / s
-    q = np.array(q)
-    q /= np.linalg.norm(q)
-    return -q if q[3] < 0 else q
-
-
-def rotation_from_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """
-    Return ``Rz(yaw) @ Ry(pitch) @ Rx(roll)`` (angles in radians, ROS convention).
-
-    Returns
-    -------
-    np.ndarray
-        Shape (3, 3).
-
-    """
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
 
 
 @dataclass(frozen=True, eq=False)
@@ -364,7 +260,7 @@ def compute_keys_at(surfaces: Sequence[ContactSurface], centers: np.ndarray,
 
 
 def make_surface(center: Sequence[float], rpy: Sequence[float] = (0.0, 0.0, 0.0),
-                 length: float = 0.24, width: float = 0.18, mu: float = 0.65,
+                 length: float = FOOT_LENGTH, width: float = FOOT_WIDTH, mu: float = FOOT_MU,
                  friction_model: str = 'outer', name: str = '',
                  rotation: Optional[np.ndarray] = None) -> ContactSurface:
     """

@@ -28,7 +28,8 @@ from scipy.optimize import linprog
 
 from ..cones.giwc import compute_stance_span
 from ..exceptions import ConeError, ContactError
-from ..geometry.contact import compute_skew, ContactSurface
+from ..geometry.contact import ContactSurface
+from ..geometry.rotations import compute_skew
 
 
 def compute_static_wrench(position: Sequence[float], mass: float,
