@@ -1,33 +1,34 @@
 # Parameters of planner_node (ros2 run giwc_planner planner_node --ros-args --params-file
 # config/planner.yaml). Every value here is also the built-in default; see
 # giwc_planner/settings.py for units and ranges. giwc-plan reads the same file (--params).
-planner_node:
+/**:
   ros__parameters:
     # Robot and physics
-    mass: 50.0                      # [kg] (seed Table 1)
-    gravity: [0.0, 0.0, -9.81]      # [m/s^2], planning frame
+    mass: 50.0                      # [kg] (seed Table 1), in (0, 1e4]
+    gravity: [0.0, 0.0, -9.81]      # [m/s^2], planning frame; norm in [0.1, 100]
     # Problem
-    dt: 0.1                         # [s] explicit Euler step
-    height_bounds: [0.4, 0.7]       # [m] CoM height band above the lowest active contact
-    nominal_height: 0.7             # [m] default start height above the lowest contact
+    dt: 0.1                         # [s] explicit Euler step, in [1e-3, 1]
+    height_bounds: [0.4, 0.7]       # [m] CoM band above the lowest active contact, in [-10, 10]
+    nominal_height: 0.7             # [m] default start above the lowest contact, in (0, 10]
     formulation: auto               # auto (span, no row at force closure) | face | contact_wrench | span
     positive_velocity_axis: [0.0, 0.0, 0.0]  # zero: none; else v . axis >= 0 every step
     allow_flight: false
-    cop_margin: 0.0                 # [m] CoP kept this far from every contact edge
-    friction_margin: 0.0            # [-] the problem uses mu (1 - friction_margin)
+    cop_margin: 0.0                 # [m] CoP kept this far from every contact edge, in [0, 5]
+    friction_margin: 0.0            # [-] the problem uses mu (1 - friction_margin), in [0, 1)
     cone_arithmetic: auto           # auto | float | exact
     # Limits: one hostile message cannot take the CPU or memory hostage
-    max_surfaces: 32
-    max_steps: 600
+    max_surfaces: 32                # surfaces (and poses) per sequence, in [1, 256]
+    max_steps: 600                  # horizon [steps], in [1, 100000]; max_steps * dt <= 86400 s
     # IPOPT
-    max_iter: 500
-    max_wall_time: 10.0             # [s] per solve
-    tol: 1.0e-6
-    constraint_tolerance: 1.0e-5
-    linear_solver: mumps
+    max_iter: 500                   # in [1, 100000]
+    max_wall_time: 10.0             # [s] per solve, in (0, 3600]
+    tol: 1.0e-6                     # in (0, 1)
+    constraint_tolerance: 1.0e-5    # largest violation in a returned plan, in (0, 1)
+    linear_solver: mumps            # mumps | ma27 | ma57 | ma77 | ma86 | ma97 | pardiso | spral,
+                                    # only those this IPOPT build loads (probed once)
     mu_strategy: monotone           # monotone | adaptive
-    mu_init: 1.0e-2                 # initial barrier parameter (IPOPT's default: 0.1)
-    min_refinement_steps: 0         # refine only when a residual asks (IPOPT's default: 1)
+    mu_init: 1.0e-2                 # initial barrier parameter (IPOPT's default: 0.1), (0, 1e3]
+    min_refinement_steps: 0         # refine only when a residual asks (IPOPT: 1), in [0, 10]
     alpha_for_y: full               # multiplier step size (IPOPT's default: primal)
     mumps_pivot_order: 0            # 0 AMD (fastest here), 6 QAMD, 7 automatic (default)
     mumps_scaling: 0                # 0 none (the problem is scaled), 77 automatic (default)
@@ -52,3 +53,5 @@ planner_node:
       com_trajectory: com_trajectory
       contact_markers: contact_markers
       planner_status: planner_status
+    # Online re-planning (giwc_planner.online.OnlinePlanner)
+    horizon: 0.0                    # [s] receding-horizon window; 0: re-plan to the end

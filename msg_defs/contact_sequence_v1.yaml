@@ -36,9 +36,19 @@ surface_fields:
   - {name: t_off, unit: s}
 friction_models: {outer: 0, inner: 1}
 limits:
-  max_surfaces_default: 64
-  max_stamp_sec: 2147483647
+  max_surfaces_default: 32           # = PlannerSettings.max_surfaces (planner parameter)
+  max_stamp_sec: 2147483647          # int32 stamp_sec
+  max_nanosec: 999999999             # canonical stamps only: nanosec < 1e9
   quaternion_norm_tolerance: 0.001
+  max_coordinate_m: 10000.0          # |x| of every position, goal and start coordinate
+  max_time_s: 86400.0                # t_on, t_off in [0, 86400] s (one day)
+  max_mu: 10.0                       # mu in (0, 10]
+  max_surface_size_m: 10.0           # length, width in (0, 10] m
+  max_fields: 64                     # names in the dim[1] label
+  max_label_length: 1024             # characters of the dim[1] label
+  max_layout_dims: 8                 # len(layout.dim) accepted before decoding (v1: 2)
+  max_data_values: header_size + max_surfaces * max_fields   # len(data) before decoding
 pairer_defaults:
   timeout_s: 2.0
   capacity: 8
+  order_window_s: 10.0

@@ -27,6 +27,14 @@ message, and :func:`build_sequence`, which joins them with the pose arrays
 
 Times are int nanoseconds at the message boundary (stamps) and float seconds in the model
 (``t_on``, ``t_off``); lengths are meters.
+
+Work is linear in the message size and the size is bounded before any per-element work:
+:func:`check_message_size` compares the lengths of a message's arrays with what
+``max_surfaces`` allows (callers can run it on a message as it arrives; :func:`decode_dims`
+runs it first), and the field label is bounded by :data:`MAX_LABEL_LENGTH` and
+:data:`MAX_FIELDS`. Values have physical ranges (:data:`MAX_TIME_S`, :data:`MAX_MU`,
+:data:`MAX_SURFACE_SIZE_M`, :data:`~giwc_planner.formats.pose_arrays.MAX_COORDINATE_M`), so an
+accepted sequence cannot overflow the planner.
 """
 
 from dataclasses import dataclass
@@ -36,11 +44,13 @@ from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
-from .pose_arrays import check_pose_arrays
-from .stamps import check_stamp_ns, is_int, join_stamp, MAX_STAMP_SEC, NS_PER_S, split_stamp
+from .pose_arrays import check_pose_arrays, MAX_COORDINATE_M
+from .stamps import is_int, join_stamp, split_stamp
 from ..exceptions import ContactError, EncodingError
-from ..geometry.contact import ContactSurface, FRICTION_MODELS, rotation_from_quaternion
+from ..geometry.contact import ContactSurface, FRICTION_MODELS
+from ..geometry.rotations import rotation_from_quaternion
 from ..geometry.schedule import ContactPhase, ContactSequence
+from ..settings import DEFAULTS
 
 #: Topic of the ``geometry_msgs/PoseArray`` half (one pose per surface).
 POSES_TOPIC = 'contact_sequence'
@@ -98,12 +108,23 @@ FIELD_UNITS = {'length': 'm', 'width': 'm', 'mu': '-', 't_on': 's', 't_off': 's'
 FRICTION_MODEL_CODES = {'outer': 0, 'inner': 1}
 _FRICTION_MODEL_NAMES = {code: name for name, code in FRICTION_MODEL_CODES.items()}
 
-#: Default limit on the number of surfaces of one sequence.
-DEFAULT_MAX_SURFACES = 64
+#: Default limit on the number of surfaces of one sequence: the planner's default
+#: ``max_surfaces`` (:class:`giwc_planner.settings.PlannerSettings`), its one home.
+DEFAULT_MAX_SURFACES = DEFAULTS.max_surfaces
+#: Largest number of per-surface fields the ``dim[1]`` label may name (v1 writes 5).
+MAX_FIELDS = 64
+#: Longest ``dim[1]`` label accepted [characters] (64 names of 15 characters and commas).
+MAX_LABEL_LENGTH = 1024
+#: Most layout dimensions accepted before decoding (v1 has exactly 2).
+MAX_LAYOUT_DIMS = 8
+#: Latest ``t_on`` / ``t_off`` [s]: one day from the plan start.
+MAX_TIME_S = 86400.0
+#: Largest friction coefficient ``mu`` [-].
+MAX_MU = 10.0
+#: Largest surface ``length`` and ``width`` [m].
+MAX_SURFACE_SIZE_M = 10.0
 _FIELD_NAME = re.compile(r'^[a-z][a-z0-9_]*$')
-
-assert len(HEADER_SLOTS) == HEADER_SIZE
-assert set(FRICTION_MODEL_CODES) == set(FRICTION_MODELS)
+_CLIP = 80  # longest repr of a received value quoted in an error message [characters]
 
 
 @dataclass(frozen=True, eq=False)
@@ -203,8 +224,9 @@ def read_dims_stamp(data: Sequence[float]) -> Optional[int]:
     Returns
     -------
     int or None
-        The stamp [ns], or None if the magic or the stamp slots are missing or not integers
-        (such a message can be dropped; :func:`decode_dims` says why).
+        The stamp [ns], or None if the magic or the stamp slots are missing, not integers or
+        not a valid canonical stamp (such a message can be dropped; :func:`decode_dims` says
+        why).
 
     """
     if len(data) < HEADER_SIZE or float(data[SLOT_MAGIC]) != MAGIC:
@@ -213,7 +235,10 @@ def read_dims_stamp(data: Sequence[float]) -> Optional[int]:
     if not (math.isfinite(sec) and math.isfinite(nanosec) and sec.is_integer()
             and nanosec.is_integer()):
         return None
-    return join_stamp(int(sec), int(nanosec))
+    try:
+        return join_stamp(int(sec), int(nanosec))
+    except EncodingError:  # not canonical or out of range: decode_dims says which
+        return None
 
 
 def sequence_friction_model(sequence: ContactSequence) -> str:
@@ -289,14 +314,85 @@ def encode_dims(sequence: ContactSequence, stamp_ns: int) -> DimsLayout:
                       data_offset=HEADER_SIZE, data=data)
 
 
+def _clip(value: Any) -> str:
+    """Return ``repr(value)``, cut to :data:`_CLIP` characters (received text can be huge)."""
+    text = repr(value)
+    return text if len(text) <= _CLIP else f'{text[:_CLIP]}... ({len(text)} characters)'
+
+
+def max_data_values(max_surfaces: int = DEFAULT_MAX_SURFACES) -> int:
+    """
+    Return the largest ``len(data)`` of a dims message that ``max_surfaces`` allows.
+
+    Returns
+    -------
+    int
+        ``HEADER_SIZE + max_surfaces * MAX_FIELDS``.
+
+    """
+    return HEADER_SIZE + int(max_surfaces) * MAX_FIELDS
+
+
+def check_message_size(num_poses: int = 0, num_dims: int = 0, num_data: int = 0,
+                       max_surfaces: int = DEFAULT_MAX_SURFACES, label_length: int = 0):
+    """
+    Reject a message too large to decode, from the lengths of its arrays alone (O(1)).
+
+    Callers run it as a message arrives, before reading its elements: on a PoseArray with
+    ``len(poses)``, on a dims message with ``len(layout.dim)``, ``len(data)`` and the
+    total length of the labels. :func:`decode_dims` runs it before anything else.
+
+    Parameters
+    ----------
+    num_poses : int
+        ``len(poses)`` of a PoseArray (0 for a dims message).
+    num_dims : int
+        ``len(layout.dim)`` of a dims message.
+    num_data : int
+        ``len(data)`` of a dims message.
+    max_surfaces : int
+        Largest number of surfaces accepted (the planner's ``max_surfaces``).
+    label_length : int
+        Total number of characters of the layout labels.
+
+    Raises
+    ------
+    EncodingError
+        ``too many surfaces`` if ``num_poses > max_surfaces``; ``message too large`` if
+        ``num_dims > MAX_LAYOUT_DIMS`` or ``num_data > max_data_values(max_surfaces)``;
+        ``bad labels`` if ``label_length`` exceeds what :data:`MAX_LAYOUT_DIMS` labels of
+        :data:`MAX_LABEL_LENGTH` characters hold.
+
+    """
+    if num_poses > max_surfaces:
+        raise EncodingError(
+            f'too many surfaces: PoseArray has {num_poses} poses > max_surfaces = '
+            f'{max_surfaces}')
+    if num_dims > MAX_LAYOUT_DIMS:
+        raise EncodingError(
+            f'message too large: dims layout has {num_dims} dimensions, more than '
+            f'{MAX_LAYOUT_DIMS} (version {FORMAT_VERSION} uses 2)')
+    limit = max_data_values(max_surfaces)
+    if num_data > limit:
+        raise EncodingError(
+            f'message too large: dims data has {num_data} values, more than {limit} '
+            f'({HEADER_SIZE} header values + max_surfaces {max_surfaces} x {MAX_FIELDS} '
+            'fields)')
+    if label_length > MAX_LAYOUT_DIMS * MAX_LABEL_LENGTH:
+        raise EncodingError(
+            f'bad labels: the layout labels have {label_length} characters, more than '
+            f'{MAX_LAYOUT_DIMS * MAX_LABEL_LENGTH}')
+
+
 def parse_field_label(label: str) -> Tuple[str, ...]:
     """
-    Parse the label of layout dimension 1 into field names.
+    Parse the label of layout dimension 1 into field names, in time linear in its length.
 
     Parameters
     ----------
     label : str
-        Comma-separated field names, for example ``'length,width,mu,t_on,t_off'``.
+        Comma-separated field names, for example ``'length,width,mu,t_on,t_off'``, at most
+        :data:`MAX_LABEL_LENGTH` characters and :data:`MAX_FIELDS` names.
 
     Returns
     -------
@@ -306,24 +402,37 @@ def parse_field_label(label: str) -> Tuple[str, ...]:
     Raises
     ------
     EncodingError
-        If a name is empty or malformed, repeated, or a required field is missing.
+        ``bad labels`` if the label is too long or names too many fields, a name is empty
+        or malformed, repeated, or a required field is missing.
 
     """
     if not isinstance(label, str):
-        raise EncodingError(f'bad labels: dim[1] label must be a string, got {label!r}')
+        raise EncodingError(f'bad labels: dim[1] label must be a string, got {_clip(label)}')
+    if len(label) > MAX_LABEL_LENGTH:
+        raise EncodingError(
+            f'bad labels: dim[1] label has {len(label)} characters, longer than '
+            f'MAX_LABEL_LENGTH = {MAX_LABEL_LENGTH}')
     names = tuple(name.strip() for name in label.split(','))
+    if len(names) > MAX_FIELDS:
+        raise EncodingError(
+            f'bad labels: dim[1] label names {len(names)} fields, more than MAX_FIELDS = '
+            f'{MAX_FIELDS}')
+    seen, duplicates = set(), set()
     for name in names:
         if not _FIELD_NAME.match(name):
             raise EncodingError(
-                f'bad labels: field name {name!r} in dim[1] label {label!r} is empty or not '
-                'a lower-case identifier')
-    duplicates = sorted({name for name in names if names.count(name) > 1})
+                f'bad labels: field name {_clip(name)} in dim[1] label {_clip(label)} is '
+                'empty or not a lower-case identifier')
+        if name in seen:
+            duplicates.add(name)
+        seen.add(name)
     if duplicates:
-        raise EncodingError(f'bad labels: duplicate field(s) {duplicates} in {label!r}')
-    missing = sorted(REQUIRED_FIELDS - set(names))
+        raise EncodingError(
+            f'bad labels: duplicate field(s) {sorted(duplicates)} in {_clip(label)}')
+    missing = sorted(REQUIRED_FIELDS - seen)
     if missing:
         raise EncodingError(
-            f'bad labels: missing required field(s) {missing} in dim[1] label {label!r}')
+            f'bad labels: missing required field(s) {missing} in dim[1] label {_clip(label)}')
     return names
 
 
@@ -338,12 +447,12 @@ def _check_layout(labels: Sequence[str], sizes: Sequence[int],
             f'names), got {len(labels)}')
     if labels[0] != SURFACES_LABEL:
         raise EncodingError(
-            f'bad labels: dim[0] label must be {SURFACES_LABEL!r}, got {labels[0]!r}')
+            f'bad labels: dim[0] label must be {SURFACES_LABEL!r}, got {_clip(labels[0])}')
     names = parse_field_label(labels[1])
     for kind, values in (('size', sizes), ('stride', strides)):
         for value in values:
             if not is_int(value) or value < 0:
-                raise EncodingError(f'bad layout: {kind} {value!r} is not an int >= 0')
+                raise EncodingError(f'bad layout: {kind} {_clip(value)} is not an int >= 0')
     count, num_fields = int(sizes[0]), int(sizes[1])
     if num_fields != len(names):
         raise EncodingError(
@@ -385,7 +494,8 @@ def decode_dims(labels: Sequence[str], sizes: Sequence[int], strides: Sequence[i
     data : sequence of float
         ``data`` of the message.
     max_surfaces : int
-        Reject sequences with more surfaces than this.
+        Reject sequences with more surfaces than this, and data longer than
+        :func:`max_data_values` before reading it (:func:`check_message_size`).
 
     Returns
     -------
@@ -398,6 +508,18 @@ def decode_dims(labels: Sequence[str], sizes: Sequence[int], strides: Sequence[i
         On any deviation from the documented layout (msg_defs/ContactSequence.md).
 
     """
+    try:
+        num_dims = max(len(labels), len(sizes), len(strides))
+    except TypeError:
+        raise EncodingError('bad layout: labels, sizes and strides must be sequences') from None
+    try:
+        num_data = len(data)
+    except TypeError:
+        raise EncodingError(
+            f'bad data: not a sequence of float64 (got {type(data).__name__})') from None
+    check_message_size(0, num_dims, num_data, max_surfaces)  # bounds num_dims: O(1) below
+    check_message_size(0, num_dims, num_data, max_surfaces, label_length=sum(
+        len(label) for label in labels if isinstance(label, str)))
     count, names = _check_layout(labels, sizes, strides)
     try:
         values = np.asarray(data, dtype=float).reshape(-1)
@@ -446,13 +568,8 @@ def decode_dims(labels: Sequence[str], sizes: Sequence[int], strides: Sequence[i
         raise EncodingError(
             f'data too {which}: {len(values)} values but the layout says {expected} '
             f'(data_offset {HEADER_SIZE} + {count} surfaces x {len(names)} fields)')
-    sec = _header_int(values, SLOT_STAMP_SEC)
-    nanosec = _header_int(values, SLOT_STAMP_NANOSEC)
-    if not (0 <= sec <= MAX_STAMP_SEC and 0 <= nanosec < NS_PER_S):
-        raise EncodingError(
-            f'stamp out of range: sec {sec} must be in [0, {MAX_STAMP_SEC}] and nanosec '
-            f'{nanosec} in [0, 999999999]')
-    stamp_ns = check_stamp_ns(join_stamp(sec, nanosec))
+    stamp_ns = join_stamp(_header_int(values, SLOT_STAMP_SEC),
+                          _header_int(values, SLOT_STAMP_NANOSEC))
     has_start = _header_int(values, SLOT_HAS_START)
     start_values = values[SLOT_START_X:SLOT_START_Z + 1].copy()
     if has_start not in (0, 1):
@@ -478,24 +595,43 @@ def decode_dims(labels: Sequence[str], sizes: Sequence[int], strides: Sequence[i
         fields[name] = array
     _check_fields(fields)
     goal = values[SLOT_GOAL_X:SLOT_GOAL_Z + 1].copy()
+    _check_point('goal', goal)
     goal.setflags(write=False)
     start = None
     if has_start:
         start = start_values
+        _check_point('start', start)
         start.setflags(write=False)
     return DecodedDims(version=version, stamp_ns=stamp_ns, count=count, goal=goal,
                        start=start, friction_model=_FRICTION_MODEL_NAMES[code], fields=fields)
 
 
+def _check_point(name: str, point: np.ndarray):
+    if np.any(np.abs(point) > MAX_COORDINATE_M):
+        raise EncodingError(
+            f'{name} out of range: {name} {point.tolist()} has a coordinate beyond '
+            f'+-{MAX_COORDINATE_M:g} m')
+
+
+#: Range checks of the per-surface fields, in order: (field, predicate, reason text).
+_FIELD_CHECKS = (
+    ('length', lambda f: f['length'] > 0.0, 'length must be > 0 m'),
+    ('length', lambda f: f['length'] <= MAX_SURFACE_SIZE_M,
+     f'length must be <= {MAX_SURFACE_SIZE_M:g} m'),
+    ('width', lambda f: f['width'] > 0.0, 'width must be > 0 m'),
+    ('width', lambda f: f['width'] <= MAX_SURFACE_SIZE_M,
+     f'width must be <= {MAX_SURFACE_SIZE_M:g} m'),
+    ('mu', lambda f: f['mu'] > 0.0, 'mu must be > 0'),
+    ('mu', lambda f: f['mu'] <= MAX_MU, f'mu must be <= {MAX_MU:g}'),
+    ('t_on', lambda f: f['t_on'] >= 0.0, 't_on must be >= 0 s'),
+    ('t_on', lambda f: f['t_on'] <= MAX_TIME_S, f't_on must be <= {MAX_TIME_S:g} s'),
+    ('t_off', lambda f: f['t_off'] > f['t_on'], 't_off must be > t_on'),
+    ('t_off', lambda f: f['t_off'] <= MAX_TIME_S, f't_off must be <= {MAX_TIME_S:g} s'),
+)
+
+
 def _check_fields(fields: Dict[str, np.ndarray]):
-    checks = (
-        ('length', lambda f: f['length'] > 0.0, 'length must be > 0 m'),
-        ('width', lambda f: f['width'] > 0.0, 'width must be > 0 m'),
-        ('mu', lambda f: f['mu'] > 0.0, 'mu must be > 0'),
-        ('t_on', lambda f: f['t_on'] >= 0.0, 't_on must be >= 0 s'),
-        ('t_off', lambda f: f['t_off'] > f['t_on'], 't_off must be > t_on'),
-    )
-    for name, predicate, text in checks:
+    for name, predicate, text in _FIELD_CHECKS:
         bad = np.nonzero(~predicate(fields))[0]
         if bad.size:
             index = int(bad[0])

@@ -15,7 +15,8 @@
 """
 The ``geometry_msgs/PoseArray`` half of a contact sequence, as numpy arrays.
 
-One pose per surface: its center [m] and its surface-to-planning-frame rotation as a
+One pose per surface: its center [m], finite and within :data:`MAX_COORDINATE_M` of the
+planning-frame origin in every coordinate, and its surface-to-planning-frame rotation as a
 quaternion ``(x, y, z, w)`` of unit norm (within :data:`QUATERNION_NORM_TOLERANCE`, then
 normalized). :mod:`giwc_planner.formats.encoding` combines them with the dims half.
 """
@@ -25,11 +26,15 @@ from typing import Any, Tuple
 import numpy as np
 
 from ..exceptions import EncodingError
-from ..geometry.contact import quaternion_from_rotation
+from ..geometry.rotations import quaternion_from_rotation
 from ..geometry.schedule import ContactSequence
 
 #: Allowed deviation of a pose quaternion's norm from 1 (it is then normalized).
 QUATERNION_NORM_TOLERANCE = 1e-3
+#: Largest absolute value of any coordinate of a position (surface center, CoM goal and
+#: start) [m]: 10 km from the planning-frame origin is far beyond any robot's workspace, and
+#: it keeps every product the planner forms (moments ``p x f``, squared distances) finite.
+MAX_COORDINATE_M = 1e4
 
 
 def sequence_to_pose_arrays(sequence: ContactSequence) -> Tuple[np.ndarray, np.ndarray]:
@@ -63,10 +68,11 @@ def check_pose_arrays(positions: Any, quaternions: Any,
     Parameters
     ----------
     positions : array_like
-        Shape (n, 3), surface centers [m].
+        Shape (n, 3), surface centers [m], each coordinate finite with
+        ``|x| <= MAX_COORDINATE_M``.
     quaternions : array_like
-        Shape (n, 4), ``(x, y, z, w)``; each norm must be 1 within
-        :data:`QUATERNION_NORM_TOLERANCE`.
+        Shape (n, 4), ``(x, y, z, w)``, finite; each norm must be 1 within
+        :data:`QUATERNION_NORM_TOLERANCE` (a zero quaternion is rejected).
     count : int
         Number of surfaces announced by the dims message.
 
@@ -80,9 +86,16 @@ def check_pose_arrays(positions: Any, quaternions: Any,
     Raises
     ------
     EncodingError
-        On a shape or count mismatch, a non-finite value or a non-unit quaternion.
+        On a shape or count mismatch (``size mismatch``), a non-finite value
+        (``not finite``), a coordinate beyond :data:`MAX_COORDINATE_M`
+        (``position out of range``) or a non-unit quaternion (``non-unit quaternion``).
 
     """
+    for label, array in (('poses', positions), ('orientations', quaternions)):
+        if hasattr(array, '__len__') and len(array) != count:  # before any per-pose work
+            raise EncodingError(
+                f'size mismatch: {len(array)} {label} but the dims header says {count} '
+                'surfaces')
     positions = np.asarray(positions, dtype=float)
     quaternions = np.asarray(quaternions, dtype=float)
     if positions.ndim != 2 or positions.shape[1] != 3 or quaternions.ndim != 2 \
@@ -98,11 +111,18 @@ def check_pose_arrays(positions: Any, quaternions: Any,
         if bad.size:
             raise EncodingError(
                 f'not finite: pose {int(bad[0])} {label} is {array[bad[0]].tolist()}')
+    bad = np.nonzero(np.any(np.abs(positions) > MAX_COORDINATE_M, axis=1))[0]
+    if bad.size:
+        raise EncodingError(
+            f'position out of range: pose {int(bad[0])} position {positions[bad[0]].tolist()} '
+            f'has a coordinate beyond +-{MAX_COORDINATE_M:g} m')
     with np.errstate(over='ignore'):  # a huge component gives norm inf: rejected below
         norms = np.linalg.norm(quaternions, axis=1)
     bad = np.nonzero(np.abs(norms - 1.0) > QUATERNION_NORM_TOLERANCE)[0]
     if bad.size:
+        index = int(bad[0])
+        note = ': a zero quaternion is no rotation' if norms[index] == 0.0 else ''
         raise EncodingError(
-            f'non-unit quaternion: pose {int(bad[0])} orientation has norm '
-            f'{norms[bad[0]]:.9g} (allowed 1 +- {QUATERNION_NORM_TOLERANCE})')
+            f'non-unit quaternion: pose {index} orientation has norm {norms[index]:.9g} '
+            f'(allowed 1 +- {QUATERNION_NORM_TOLERANCE}){note}')
     return positions, quaternions / norms[:, None]

@@ -17,7 +17,10 @@ Sequence stamps: int nanoseconds in the core, ``builtin_interfaces/Time`` on the
 
 A contact sequence is identified by its stamp (the two halves of a sequence carry the same
 one, :mod:`giwc_planner.formats.pairing` matches them by it). Stamps are exact ints [ns], never
-floats; 0 means "unset" and is rejected.
+floats; 0 means "unset" and is rejected. On the wire a stamp is ``(sec, nanosec)`` in canonical
+form only: ``0 <= nanosec <= 999999999`` and ``0 <= sec <= 2147483647`` (int32), so every
+stamp has one wire form and two halves pair only if they carry the same ``(sec, nanosec)``;
+``(0 s, 2e9 ns)`` is not another spelling of ``(2 s, 0 ns)``, it is rejected.
 """
 
 from typing import Any, Tuple
@@ -90,12 +93,37 @@ def split_stamp(stamp_ns: int) -> Tuple[int, int]:
 
 def join_stamp(sec: int, nanosec: int) -> int:
     """
-    Return ``sec * 1e9 + nanosec`` as an exact int [ns].
+    Return the stamp ``sec * 1e9 + nanosec`` [ns] of a canonical wire stamp, exactly.
+
+    Parameters
+    ----------
+    sec : int
+        ``builtin_interfaces/Time.sec`` [s], in ``[0, MAX_STAMP_SEC]``.
+    nanosec : int
+        ``builtin_interfaces/Time.nanosec`` [ns], in ``[0, 999999999]``.
 
     Returns
     -------
     int
-        Stamp [ns].
+        Stamp [ns], ``>= 1``.
+
+    Raises
+    ------
+    EncodingError
+        ``non-canonical stamp`` if ``nanosec`` is outside ``[0, 999999999]`` (or either
+        part is not an integer), ``stamp out of range`` if ``sec`` is outside the int32
+        range or the stamp is 0 (unset).
 
     """
-    return int(sec) * NS_PER_S + int(nanosec)
+    for label, value in (('sec', sec), ('nanosec', nanosec)):
+        if not is_int(value):
+            raise EncodingError(f'non-canonical stamp: {label} must be an int, got {value!r}')
+    sec, nanosec = int(sec), int(nanosec)
+    if not 0 <= nanosec < NS_PER_S:
+        raise EncodingError(
+            f'non-canonical stamp: nanosec {nanosec} must be in [0, {NS_PER_S - 1}] (carry '
+            f'whole seconds into sec; stamp ({sec} s, {nanosec} ns))')
+    if not 0 <= sec <= MAX_STAMP_SEC:
+        raise EncodingError(
+            f'stamp out of range: sec {sec} must be in [0, {MAX_STAMP_SEC}] (int32)')
+    return check_stamp_ns(sec * NS_PER_S + nanosec)

@@ -18,16 +18,18 @@ from dataclasses import replace
 import math
 from pathlib import Path
 import re
+import time
 
 from geometry_msgs.msg import PoseArray
 from giwc_planner.exceptions import EncodingError
 from giwc_planner.formats import encoding, pose_arrays, stamps
 from giwc_planner.formats.encoding import DecodedDims
 from giwc_planner.formats.pairing import SequencePairer
-from giwc_planner.geometry.contact import make_surface
+from giwc_planner.geometry.contact import FRICTION_MODELS, make_surface
 from giwc_planner.geometry.schedule import ContactPhase, ContactSequence
 from giwc_planner.ros.messages import decode_sequence_messages, encode_sequence_messages
 from giwc_planner.ros.messages import dims_stamp_ns, ns_to_stamp, stamp_to_ns
+from giwc_planner.settings import PlannerSettings
 import numpy as np
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
@@ -230,7 +232,9 @@ DIMS_REJECTIONS = [
     ('not an integer', _set(encoding.SLOT_STAMP_NANOSEC, 12.5)),
     ('not an integer', _set(encoding.SLOT_SURFACE_COUNT, 3.000001)),
     ('not an integer', _set(encoding.SLOT_FRICTION_MODEL, 0.5)),
-    ('stamp out of range', _set(encoding.SLOT_STAMP_NANOSEC, 1e9)),
+    ('non-canonical stamp', _set(encoding.SLOT_STAMP_NANOSEC, 1e9)),
+    ('non-canonical stamp', _set(encoding.SLOT_STAMP_NANOSEC, 2e9)),
+    ('non-canonical stamp', _set(encoding.SLOT_STAMP_NANOSEC, -1.0)),
     ('stamp out of range', _set(encoding.SLOT_STAMP_SEC, -1.0)),
     ('stamp out of range', _set(encoding.SLOT_STAMP_SEC, 2.0 ** 31)),
     ('size mismatch', _set(encoding.SLOT_SURFACE_COUNT, 2.0)),
@@ -243,6 +247,14 @@ DIMS_REJECTIONS = [
     ('surface 1: t_on must be >= 0 s', _set_field(1, 't_on', -0.1)),
     ('surface 2: t_off must be > t_on', _set_field(2, 't_off', 0.8)),
     ('surface 0: t_off must be > t_on', _set_field(0, 't_off', -1.0)),
+    ('surface 1: t_off must be <= 86400 s', _set_field(1, 't_off', 1e308)),
+    ('surface 2: t_off must be <= 86400 s', _set_field(2, 't_off', 86400.5)),
+    ('surface 0: t_on must be <= 86400 s', _set_field(0, 't_on', 9e4)),
+    ('surface 1: mu must be <= 10', _set_field(1, 'mu', 1.7e308)),
+    ('surface 0: length must be <= 10 m', _set_field(0, 'length', 10.5)),
+    ('surface 2: width must be <= 10 m', _set_field(2, 'width', 1e300)),
+    ('goal out of range', _set(encoding.SLOT_GOAL_X, 1.0001e4)),
+    ('start out of range', _set(encoding.SLOT_START_Y, -1e300)),
 ]
 
 
@@ -257,6 +269,32 @@ def test_unmodified_dims_decode():
     """The unmodified encoding decodes (the rejections above are due to the modification)."""
     decoded = decode_modified(lambda args: None)
     assert decoded.stamp_ns == STAMP_NS and decoded.count == 3
+
+
+def test_range_limits_are_inclusive():
+    """Values on the documented limits (10 m, mu 10, 86400 s, 1e4 m) are accepted exactly."""
+    def at_limits(args):
+        for surface in range(3):
+            first = encoding.HEADER_SIZE + surface * 5
+            args['data'][first:first + 5] = [10.0, 10.0, 10.0, 86399.0, 86400.0]
+        args['data'][encoding.SLOT_GOAL_X] = 1e4
+        args['data'][encoding.SLOT_START_Z] = -1e4
+    decoded = decode_modified(at_limits)
+    np.testing.assert_array_equal(decoded.t_off, [86400.0] * 3)
+    np.testing.assert_array_equal(decoded.mu, [10.0] * 3)
+    assert decoded.goal[0] == 1e4 and decoded.start[2] == -1e4
+    positions = np.array([[1e4, -1e4, 0.0]] * 3)
+    quaternions = np.tile([0.0, 0.0, 0.0, 1.0], (3, 1))
+    sequence = encoding.build_sequence(positions, quaternions, decoded)
+    assert sequence.duration == 86400.0
+
+
+def test_limits_are_the_planner_defaults():
+    """DEFAULT_MAX_SURFACES is the planner's default max_surfaces (32), not a second number."""
+    assert encoding.DEFAULT_MAX_SURFACES == PlannerSettings().max_surfaces == 32
+    assert pose_arrays.MAX_COORDINATE_M == 1e4
+    assert (encoding.MAX_TIME_S, encoding.MAX_MU, encoding.MAX_SURFACE_SIZE_M) == (
+        86400.0, 10.0, 10.0)
 
 
 def test_too_many_surfaces():
@@ -303,6 +341,18 @@ def test_build_sequence_rejects_pose_problems():
         encoding.build_sequence(positions, bad, dims)
     with pytest.raises(EncodingError, match='non-unit quaternion: pose 0'):
         encoding.build_sequence(positions, np.zeros_like(quaternions), dims)
+
+
+def test_build_sequence_rejects_far_positions():
+    """A surface center beyond 1e4 m in any coordinate is rejected, naming the pose."""
+    dims, positions, quaternions = _decoded_and_poses()
+    far = positions.copy()
+    far[2, 1] = -1.5e4
+    with pytest.raises(EncodingError, match=r'position out of range: pose 2 .*10000 m'):
+        encoding.build_sequence(far, quaternions, dims)
+    far[2, 1] = 1e308
+    with pytest.raises(EncodingError, match='position out of range: pose 2'):
+        encoding.build_sequence(far, quaternions, dims)
 
 
 def test_build_sequence_wraps_contact_errors():
@@ -363,89 +413,147 @@ def test_rejection_reasons_are_documented():
                 'frame mismatch', 'empty frame_id', 'stamp must be an int',
                 'invalid contact surface', 'invalid contact sequence', 'mixed friction models',
                 'expected a ContactSequence', 'pairer timeout_s', 'pairer capacity',
-                'pairer stamp'}
+                'pairer stamp', 'pairer order_window_s', 'pairer kind', 'pairer now_s',
+                'message too large', 'position out of range', 'non-canonical stamp',
+                'stamp out of range'}
     for reason in sorted(reasons):
         assert f'`{reason}`' in doc, reason
 
 
-# --- pairing ----------------------------------------------------------------------------------
+# --- bounded size and linear time -----------------------------------------------------------
 
-def test_pairer_pairs_in_either_order():
-    """A pose array and a dims message with equal stamps pair whichever comes first."""
-    pairer = SequencePairer(timeout_s=1.0)
-    assert pairer.add_poses(5, 'P5', 0.0) is None
-    assert pairer.add_dims(5, 'D5', 0.1) == ('P5', 'D5')
-    assert pairer.add_dims(6, 'D6', 0.2) is None
-    assert pairer.add_poses(6, 'P6', 0.3) == ('P6', 'D6')
-    assert len(pairer) == 0 and pairer.expire(10.0) == []
+def _v1_args(label: str) -> dict:
+    """Return decode_dims arguments of the test sequence with another dim[1] label."""
+    args = layout_args(encoding.encode_dims(make_sequence(), STAMP_NS))
+    args['labels'][1] = label
+    return args
 
 
-def test_pairer_never_pairs_across_stamps():
-    """Halves with different stamps never pair, even interleaved."""
-    pairer = SequencePairer(timeout_s=5.0, capacity=100)
-    rng = np.random.default_rng(0)
-    stamps = rng.permutation(40) + 1
-    pairs = []
-    for i, stamp in enumerate(stamps):
-        kind = 'poses' if i % 2 else 'dims'
-        result = getattr(pairer, f'add_{kind}')(int(stamp), (kind, int(stamp)), 0.01 * i)
-        pairs.append(result)
-    assert all(p is None for p in pairs)
-    for stamp in stamps:
-        for kind in ('poses', 'dims'):
-            if int(stamp) in pairer.waiting(kind):
-                other = 'dims' if kind == 'poses' else 'poses'
-                pair = getattr(pairer, f'add_{other}')(int(stamp), (other, int(stamp)), 0.5)
-                assert pair[0] == ('poses', int(stamp)) and pair[1] == ('dims', int(stamp))
-    assert len(pairer) == 0
+def test_huge_field_label_is_rejected_fast():
+    """A label of 40k distinct names is rejected as too long at once (was 14 s, quadratic)."""
+    names = ','.join(list(encoding.SURFACE_FIELDS) + [f'f{i}' for i in range(40_000)])
+    start = time.perf_counter()
+    with pytest.raises(EncodingError, match='bad labels: dim.1. label has .* longer than'):
+        encoding.parse_field_label(names)
+    with pytest.raises(EncodingError, match='bad labels'):
+        encoding.decode_dims(**_v1_args(names))
+    assert time.perf_counter() - start < 0.5
 
 
-def test_pairer_replaces_same_stamp():
-    """A second pose array with the stamp of a waiting one replaces it."""
-    pairer = SequencePairer()
-    pairer.add_poses(7, 'old', 0.0)
-    pairer.add_poses(7, 'new', 0.1)
-    assert pairer.waiting('poses') == [7]
-    assert pairer.add_dims(7, 'D7', 0.2) == ('new', 'D7')
+def test_field_label_limits():
+    """A label at the limits parses; one more field or character is rejected by name."""
+    extra = [f'x{i}' for i in range(encoding.MAX_FIELDS - 5)]
+    label = ','.join(list(encoding.SURFACE_FIELDS) + extra)
+    assert len(label) <= encoding.MAX_LABEL_LENGTH
+    assert len(encoding.parse_field_label(label)) == encoding.MAX_FIELDS
+    with pytest.raises(EncodingError, match=f'more than MAX_FIELDS = {encoding.MAX_FIELDS}'):
+        encoding.parse_field_label(label + ',y')
+    padded = 'length,width,mu,t_on,t_off,' + 'z' * (encoding.MAX_LABEL_LENGTH - 27)
+    assert len(padded) == encoding.MAX_LABEL_LENGTH
+    assert encoding.parse_field_label(padded)[-1] == padded[27:]
+    with pytest.raises(EncodingError, match='longer than MAX_LABEL_LENGTH = 1024'):
+        encoding.parse_field_label(padded + 'z')
+    with pytest.raises(EncodingError, match=r"duplicate field\(s\) \['mu', 't_on'\]"):
+        encoding.parse_field_label('t_on,length,mu,width,t_on,mu,t_off')
 
 
-def test_pairer_expires_after_timeout():
-    """Unpaired halves are dropped and reported once older than timeout_s, and never paired."""
-    pairer = SequencePairer(timeout_s=1.0)
-    pairer.add_poses(1, 'P1', 0.0)
-    pairer.add_dims(2, 'D2', 0.5)
-    assert pairer.expire(1.0) == []
-    assert pairer.expire(1.2) == [('poses', 1)]
-    assert pairer.add_poses(2, 'P2', 1.4) == ('P2', 'D2')
-    pairer.add_dims(3, 'D3', 2.0)
-    assert pairer.add_poses(3, 'P3', 3.5) is None
-    assert pairer.expire(3.5) == [('dims', 3)]
-    assert pairer.waiting('poses') == [3]
+def test_rejection_messages_clip_received_text():
+    """An error quoting a received label shows at most a clipped excerpt of it."""
+    with pytest.raises(EncodingError) as info:
+        encoding.decode_dims(**dict(_v1_args('length'), labels=['s' * 10 ** 6, 'length']))
+    assert 'bad labels' in str(info.value) and len(str(info.value)) < 300
 
 
-def test_pairer_is_bounded():
-    """At most capacity halves of each kind wait; the oldest are dropped and reported."""
-    pairer = SequencePairer(timeout_s=100.0, capacity=3)
-    for stamp in range(1, 11):
-        pairer.add_poses(stamp, stamp, float(stamp))
-        pairer.add_dims(1000 + stamp, stamp, float(stamp))
-        assert len(pairer.waiting('poses')) <= 3 and len(pairer.waiting('dims')) <= 3
-    assert pairer.waiting('poses') == [8, 9, 10]
-    dropped = pairer.expire(11.0)
-    assert [s for k, s in dropped if k == 'poses'] == list(range(1, 8))
-    assert [s for k, s in dropped if k == 'dims'] == list(range(1001, 1008))
-    assert pairer.expire(11.0) == []
+def test_check_message_size():
+    """Sizes up to what max_surfaces allows pass; larger ones are rejected naming the sizes."""
+    limit = encoding.max_data_values(32)
+    assert limit == encoding.HEADER_SIZE + 32 * encoding.MAX_FIELDS
+    encoding.check_message_size(32, 2, limit, 32, label_length=200)
+    with pytest.raises(EncodingError, match='too many surfaces: PoseArray has 33 poses > '
+                                            'max_surfaces = 32'):
+        encoding.check_message_size(33, 0, 0, 32)
+    with pytest.raises(EncodingError, match=f'message too large: dims data has {limit + 1} '
+                                            f'values, more than {limit}'):
+        encoding.check_message_size(0, 2, limit + 1, 32)
+    with pytest.raises(EncodingError, match='message too large: dims layout has 9 dimensions'):
+        encoding.check_message_size(0, 9, 20, 32)
+    with pytest.raises(EncodingError, match='bad labels'):
+        encoding.check_message_size(0, 2, 20, 32, label_length=10 ** 6)
 
 
-def test_pairer_rejects_bad_configuration():
-    """The pairer rejects a non-positive timeout, a zero capacity and non-int stamps."""
-    with pytest.raises(EncodingError, match='pairer timeout_s'):
-        SequencePairer(timeout_s=0.0)
-    with pytest.raises(EncodingError, match='pairer capacity'):
-        SequencePairer(capacity=0)
-    with pytest.raises(EncodingError, match='pairer stamp'):
-        SequencePairer().add_poses(1.0, 'P', 0.0)
+class _HugeData:
+    """A sequence of 10^9 values that fails the test if any element is read."""
 
+    def __len__(self):
+        return 10 ** 9
+
+    def __getitem__(self, index):
+        raise AssertionError('an element of oversize data was read')
+
+    def __array__(self, *args, **kwargs):
+        raise AssertionError('oversize data was converted to an array')
+
+
+def test_oversize_dims_rejected_before_reading_data():
+    """decode_dims rejects data longer than max_surfaces allows without reading an element."""
+    args = layout_args(encoding.encode_dims(make_sequence(), STAMP_NS))
+    args['data'] = _HugeData()
+    with pytest.raises(EncodingError, match='message too large: dims data has 1000000000'):
+        encoding.decode_dims(**args)
+    args = layout_args(encoding.encode_dims(make_sequence(), STAMP_NS))
+    args['labels'] = ['surfaces'] * 1000
+    with pytest.raises(EncodingError, match='message too large: dims layout has 1000'):
+        encoding.decode_dims(**args)
+
+
+def test_oversize_pose_arrays_rejected_before_conversion():
+    """check_pose_arrays rejects a wrong pose count before converting the poses."""
+    dims, _, _ = _decoded_and_poses()
+    with pytest.raises(EncodingError, match='size mismatch: 1000000000 poses'):
+        encoding.build_sequence(_HugeData(), _HugeData(), dims)
+
+
+# --- stamps -----------------------------------------------------------------------------------
+
+def test_join_stamp_accepts_only_canonical_stamps():
+    """(sec, nanosec) must have nanosec < 1e9, sec in int32 and be > 0, each named."""
+    assert stamps.join_stamp(2, 0) == 2 * 10 ** 9
+    assert stamps.join_stamp(0, 999_999_999) == 999_999_999
+    assert stamps.join_stamp(2 ** 31 - 1, 999_999_999) == (2 ** 31 - 1) * 10 ** 9 + 999_999_999
+    for sec, nanosec, reason in [(0, 2 * 10 ** 9, 'non-canonical stamp'),
+                                 (1, 10 ** 9, 'non-canonical stamp'),
+                                 (3, -1, 'non-canonical stamp'),
+                                 (1.0, 0, 'non-canonical stamp'),
+                                 (-1, 0, 'stamp out of range'),
+                                 (2 ** 31, 0, 'stamp out of range'),
+                                 (0, 0, 'stamp out of range')]:
+        with pytest.raises(EncodingError, match=reason):
+            stamps.join_stamp(sec, nanosec)
+
+
+def test_non_canonical_pose_stamp_is_not_paired_with_its_alias():
+    """A PoseArray stamped (0 s, 2e9 ns) is rejected, not decoded with dims stamped (2 s, 0)."""
+    sequence = make_sequence()
+    poses, dims = encode_sequence_messages(sequence, 2 * 10 ** 9, FRAME)
+    assert (dims.data[encoding.SLOT_STAMP_SEC], dims.data[encoding.SLOT_STAMP_NANOSEC]) == (2, 0)
+    poses.header.stamp.sec, poses.header.stamp.nanosec = 0, 2 * 10 ** 9
+    with pytest.raises(EncodingError, match='non-canonical stamp'):
+        decode_sequence_messages(poses, dims, 8)
+    with pytest.raises(EncodingError, match='non-canonical stamp'):
+        stamp_to_ns(poses.header.stamp)
+
+
+def test_dims_stamp_of_non_canonical_header_is_none():
+    """read_dims_stamp gives None (unpairable) for a non-canonical or zero header stamp."""
+    data = encoding.encode_dims(make_sequence(), 2 * 10 ** 9).data.copy()
+    assert encoding.read_dims_stamp(data) == 2 * 10 ** 9
+    data[encoding.SLOT_STAMP_SEC], data[encoding.SLOT_STAMP_NANOSEC] = 0.0, 2e9
+    assert encoding.read_dims_stamp(data) is None
+    data[encoding.SLOT_STAMP_NANOSEC] = 0.0
+    assert encoding.read_dims_stamp(data) is None
+
+
+# --- pairing messages (the pairer alone: test_pairing.py) -------------------------------------
 
 def test_pairer_with_messages():
     """Messages paired by their stamps (any order) decode to the sent sequences."""
@@ -482,13 +590,26 @@ def test_yaml_matches_constants():
     assert tuple(f['name'] for f in spec['surface_fields']) == encoding.SURFACE_FIELDS
     assert {f['name']: f['unit'] for f in spec['surface_fields']} == encoding.FIELD_UNITS
     assert spec['friction_models'] == encoding.FRICTION_MODEL_CODES
+    assert set(encoding.FRICTION_MODEL_CODES) == set(FRICTION_MODELS)
+    assert len(encoding.HEADER_SLOTS) == encoding.HEADER_SIZE
     assert spec['limits'] == {
         'max_surfaces_default': encoding.DEFAULT_MAX_SURFACES,
         'max_stamp_sec': stamps.MAX_STAMP_SEC,
-        'quaternion_norm_tolerance': pose_arrays.QUATERNION_NORM_TOLERANCE}
+        'max_nanosec': stamps.NS_PER_S - 1,
+        'quaternion_norm_tolerance': pose_arrays.QUATERNION_NORM_TOLERANCE,
+        'max_coordinate_m': pose_arrays.MAX_COORDINATE_M,
+        'max_time_s': encoding.MAX_TIME_S,
+        'max_mu': encoding.MAX_MU,
+        'max_surface_size_m': encoding.MAX_SURFACE_SIZE_M,
+        'max_fields': encoding.MAX_FIELDS,
+        'max_label_length': encoding.MAX_LABEL_LENGTH,
+        'max_layout_dims': encoding.MAX_LAYOUT_DIMS,
+        'max_data_values': 'header_size + max_surfaces * max_fields'}
+    assert encoding.max_data_values(7) == spec['header_size'] + 7 * spec['limits']['max_fields']
     pairer = SequencePairer()
     assert spec['pairer_defaults'] == {'timeout_s': pairer.timeout_s,
-                                       'capacity': pairer.capacity}
+                                       'capacity': pairer.capacity,
+                                       'order_window_s': pairer.order_window_s}
 
 
 def test_markdown_tables_match_yaml():
@@ -503,3 +624,19 @@ def test_markdown_tables_match_yaml():
     assert field_rows == [(f['name'], f['unit']) for f in spec['surface_fields']]
     assert ','.join(encoding.SURFACE_FIELDS) in doc
     assert str(encoding.MAGIC) in doc
+
+
+def test_markdown_states_the_limits():
+    """The limits of ContactSequence.md are the numbers of the code (and max_surfaces 32)."""
+    doc = (MSG_DEFS / 'ContactSequence.md').read_text()
+    section = doc[doc.index('## Limits'):doc.index('## Rejections')]
+    expected = [f'default {encoding.DEFAULT_MAX_SURFACES})', f'{stamps.MAX_STAMP_SEC} s',
+                f'{encoding.MAX_TIME_S:g} s', f'(0, {encoding.MAX_MU:g}]',
+                f'(0, {encoding.MAX_SURFACE_SIZE_M:g}] m',
+                f'{pose_arrays.MAX_COORDINATE_M:g} m', f'{encoding.MAX_FIELDS} names',
+                f'{encoding.MAX_LABEL_LENGTH} characters',
+                f'{encoding.MAX_LAYOUT_DIMS} layout dimensions',
+                f'{encoding.HEADER_SIZE} + max_surfaces x {encoding.MAX_FIELDS}']
+    for text in expected:
+        assert text in section, text
+    assert 'default 64' not in doc
