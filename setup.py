@@ -30,6 +30,7 @@ setup(
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
         ('share/' + PACKAGE + '/config/scenarios', glob('config/scenarios/*')),
         ('share/' + PACKAGE + '/msg_defs', glob('msg_defs/*')),
+        ('share/' + PACKAGE + '/launch', glob('launch/*')),
     ],
     install_requires=[
         'setuptools',
@@ -55,7 +56,7 @@ setup(
             'giwc-plan = giwc_planner.tools.cli:main',
             'giwc-publish = giwc_planner.ros.publish:main',
             'giwc-bench = giwc_planner.tools.benchmark:main',
-            'giwc-bag-repair = giwc_planner.recording.bag_repair:repair_main',
+            'giwc-bag-repair = giwc_planner.recording.bag_repair:main',
         ],
     },
 )

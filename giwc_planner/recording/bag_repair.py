@@ -15,19 +15,23 @@
 """
 Recover a crashed or truncated MCAP recording into a new, finished rosbag2 bag.
 
-A recording cut short (``kill -9``, power loss) has no MCAP summary and no
-``metadata.yaml``, and may end in a partial record. :func:`repair_bag` reads the file record
-by record up to the first incomplete one and copies every complete schema, channel (with
-its QoS and type hash metadata), message and metadata record through a
-:class:`~giwc_planner.recording.recorder.BagRecorder`, which writes the summary, the ``rosbag2``
-metadata record and ``metadata.yaml``. Console command: ``giwc-bag-repair IN OUT``.
+A recording cut short (``kill -9``, power loss) has no MCAP summary in its last file, that
+file is missing from ``metadata.yaml`` (or there is no ``metadata.yaml``), and it may end in
+a partial record. :func:`repair_bag` reads every .mcap file of the bag in order
+(``<bag>_0.mcap``, ``<bag>_1.mcap``, ...), each record by record up to its first incomplete
+one, and copies every complete schema, channel (with its QoS and type hash metadata),
+message (sequence number included) and metadata record through a
+:class:`~giwc_planner.recording.recorder.BagRecorder`, which writes the summary, the
+``rosbag2`` metadata record and ``metadata.yaml``. Console command: ``giwc-bag-repair IN OUT``
+(entry function :func:`main`; :func:`repair_main` is its former name).
 """
 
 import argparse
 import os
+import re
 import struct
 import sys
-from typing import Dict, Iterator, Optional, Sequence
+from typing import Dict, Iterator, List, Optional, Sequence, Tuple
 
 from mcap.exceptions import McapError
 from mcap.records import Channel, Chunk, DataEnd, Footer, Header, Message, Metadata, Schema
@@ -38,21 +42,28 @@ from .recorder import BagRecorder, PROFILE
 from ..exceptions import RecordingError
 
 
+#: The first bytes of an MCAP file.
+MAGIC = b'\x89MCAP0\r\n'
+
 #: What a truncated MCAP tail raises while being parsed.
 _TRUNCATION_ERRORS = (McapError, EOFError, ValueError, struct.error, RuntimeError,
                       UnicodeDecodeError)
 
 
-def _locate_mcap(src: str) -> str:
-    """Return the MCAP file of a bag directory, or ``src`` itself when it is a file."""
+def _locate_mcaps(src: str) -> List[str]:
+    """Return the MCAP files of a bag directory in recording order, or ``[src]`` for a file."""
     if os.path.isfile(src):
-        return src
+        return [src]
     if not os.path.isdir(src):
         raise RecordingError(f'cannot repair {src}: no such file or directory')
-    files = sorted(name for name in os.listdir(src) if name.endswith('.mcap'))
-    if len(files) != 1:
-        raise RecordingError(f'cannot repair {src}: expected one .mcap file, found {files}')
-    return os.path.join(src, files[0])
+    names = [name for name in os.listdir(src) if name.endswith('.mcap')]
+    if not names:
+        raise RecordingError(f'cannot repair {src}: no .mcap file in it')
+
+    def order(name: str) -> Tuple[int, str]:
+        match = re.search(r'_(\d+)\.mcap$', name)
+        return (int(match.group(1)) if match else -1, name)
+    return [os.path.join(src, name) for name in sorted(names, key=order)]
 
 
 def _complete_records(stream) -> Iterator[object]:
@@ -84,13 +95,19 @@ def _chunk_records(chunk: Chunk) -> list:
 
 
 class _Repairer:
-    """Copy the complete records of an MCAP stream into a new bag."""
+    """Copy the complete records of MCAP streams into a new bag."""
 
     def __init__(self, recorder: BagRecorder):
         self.recorder = recorder
         self.schemas: Dict[int, Schema] = {}
         self.channels: Dict[int, RecordedTopic] = {}
+        self.metadata = set()
         self.count = 0
+
+    def start_file(self) -> None:
+        """Forget the schema and channel ids of the previous file (each file has its own)."""
+        self.schemas = {}
+        self.channels = {}
 
     def handle(self, record) -> None:
         """Copy one record (schema, channel, message or metadata)."""
@@ -103,7 +120,10 @@ class _Repairer:
         elif isinstance(record, Message):
             self._message(record)
         elif isinstance(record, Metadata) and record.name != 'rosbag2':
-            self.recorder.add_metadata(record.name, dict(record.metadata))
+            key = (record.name, tuple(sorted(record.metadata.items())))
+            if key not in self.metadata:  # a split bag repeats them in every file
+                self.metadata.add(key)
+                self.recorder.add_metadata(record.name, dict(record.metadata))
 
     def _channel(self, channel: Channel) -> None:
         """Register a channel (and its schema) once."""
@@ -130,19 +150,21 @@ class _Repairer:
         self.count += 1
 
 
-def repair_bag(src: str, dst: str) -> int:
+def repair_bag(src: str, dst: str, split_bytes: int = 0) -> int:
     """
     Rewrite the complete messages of an unfinished or truncated MCAP bag into a new bag.
 
-    Schemas, channels (with their QoS and type hash metadata) and metadata records are kept;
-    the ``rosbag2`` metadata record and ``metadata.yaml`` are regenerated.
+    Schemas, channels (with their QoS and type hash metadata), sequence numbers and metadata
+    records are kept; the ``rosbag2`` metadata record and ``metadata.yaml`` are regenerated.
 
     Parameters
     ----------
     src : str
-        A bag directory holding one .mcap file, or an .mcap file.
+        A bag directory holding one or more .mcap files (a split bag), or an .mcap file.
     dst : str
         Bag directory to create (see :class:`BagRecorder`).
+    split_bytes : int
+        Split the new bag at this file size [bytes]; 0 (default): one file.
 
     Returns
     -------
@@ -155,23 +177,31 @@ def repair_bag(src: str, dst: str) -> int:
         ``src`` is missing or is not an MCAP file, or ``dst`` cannot be written.
 
     """
-    source = _locate_mcap(os.fspath(src))
+    sources = _locate_mcaps(os.fspath(src))
+    streams = []
     try:
-        stream = open(source, 'rb')
-    except OSError as error:
-        raise RecordingError(f'cannot open {source}: {error}') from error
-    with stream:
-        if stream.read(8) != b'\x89MCAP0\r\n':
-            raise RecordingError(f'{source} is not an MCAP file (bad magic)')
-        stream.seek(0)
-        with BagRecorder(dst) as recorder:
+        for source in sources:
+            try:
+                stream = open(source, 'rb')
+            except OSError as error:
+                raise RecordingError(f'cannot open {source}: {error}') from error
+            streams.append(stream)
+            if stream.read(8) != MAGIC:
+                raise RecordingError(f'{source} is not an MCAP file (bad magic)')
+            stream.seek(0)
+        with BagRecorder(dst, max_message_bytes=0, split_bytes=split_bytes) as recorder:
             repairer = _Repairer(recorder)
-            for record in _complete_records(stream):
-                repairer.handle(record)
+            for stream in streams:
+                repairer.start_file()
+                for record in _complete_records(stream):
+                    repairer.handle(record)
+    finally:
+        for stream in streams:
+            stream.close()
     return repairer.count
 
 
-def repair_main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Optional[Sequence[str]] = None) -> int:
     """
     Run ``giwc-bag-repair IN OUT``: repair a crashed recording into a new bag directory.
 
@@ -189,7 +219,7 @@ def repair_main(argv: Optional[Sequence[str]] = None) -> int:
     parser = argparse.ArgumentParser(
         prog='giwc-bag-repair',
         description='Rewrite the complete messages of a crashed or truncated MCAP recording '
-                    'into a new rosbag2 bag directory.')
+                    '(every file of a split bag) into a new rosbag2 bag directory.')
     parser.add_argument('input', metavar='IN', help='bag directory or .mcap file to repair')
     parser.add_argument('output', metavar='OUT', help='new bag directory to write')
     args = parser.parse_args(argv)
@@ -202,5 +232,9 @@ def repair_main(argv: Optional[Sequence[str]] = None) -> int:
     return 0
 
 
+#: Former name of :func:`main` (``setup.py`` entry point until it names ``main``).
+repair_main = main
+
+
 if __name__ == '__main__':
-    sys.exit(repair_main())
+    sys.exit(main())

@@ -153,11 +153,11 @@ def test_mcap_ros2_round_trip_decodes_fields(bag):
 
 
 def test_sequence_numbers_count_per_topic(bag):
-    """Message sequence numbers count from 1 on each topic."""
+    """Message sequence numbers count from 0 on each topic, as rosbag2's first message has."""
     seen = {}
     for message in read_ros2_messages(bag.mcap_path, log_time_order=False):
         seen.setdefault(message.channel.topic, []).append(message.sequence_count)
-    assert all(values == list(range(1, len(values) + 1)) for values in seen.values())
+    assert all(values == list(range(len(values))) for values in seen.values())
     assert sum(len(values) for values in seen.values()) == 20
 
 
@@ -407,6 +407,9 @@ class FullDisk:
     def fileno(self):
         return self.stream.fileno()
 
+    def tell(self):
+        return self.stream.tell()
+
     def close(self):
         self.stream.close()
 
@@ -415,7 +418,7 @@ def test_full_disk_is_wrapped(tmp_path):
     """An OSError from the file system during a write becomes a RecordingError with the path."""
     recorder = recording.BagRecorder(str(tmp_path / 'bag'))
     recorder.add_topic('/path', 'nav_msgs/msg/Path')
-    recorder._stream = FullDisk(recorder._stream)
+    recorder._file._stream = FullDisk(recorder._file._stream)
     with pytest.raises(RecordingError, match='bag_0.mcap.*No space left'):
         recorder.write('/path', serialize_message(make_path(1)), T0)
     with pytest.raises(RecordingError, match='No space left'):

@@ -1,0 +1,220 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Retention of a recording directory: remove the oldest bags past a size or count bound.
+
+The node calls :func:`enforce_retention` at start-up and after finishing each bag
+(:class:`~giwc_planner.recording.sequence_recorder.SequenceRecorder` does both, and also
+when its bag splits). Only **our bag directories** directly in the recording directory are
+counted and removed: a directory (not a symbolic link) holding nothing but regular files
+named ``metadata.yaml``, ``metadata.yaml.tmp`` or ``<directory name>_<k>.mcap``, with at
+least one such .mcap file or a ``metadata.yaml`` whose ``storage_identifier`` is ``mcap``.
+Any other file or directory, anywhere, is never touched, and a directory holding one is
+not ours. Age is the newest modification time of a bag's files; the oldest go first. A bag
+in ``keep`` or still open in this process
+(:func:`~giwc_planner.recording.open_bags.open_bag_paths`) is never removed, but it counts
+toward both bounds.
+"""
+
+from dataclasses import dataclass
+import os
+import re
+from typing import Iterable, List, Optional
+import warnings
+
+from .bag_metadata import METADATA_FILENAME, STORAGE_IDENTIFIER
+from .errors import RecordingError, RecordingWarning
+from .limits import check_count, DEFAULT_RECORD_MAX_BAGS, DEFAULT_RECORD_MAX_BYTES
+from .open_bags import open_bag_paths
+
+_STORAGE_RE = re.compile(r'^[ ]*storage_identifier:[ ]*["\']?([^"\'\s]*)', re.MULTILINE)
+_TEMPORARY = METADATA_FILENAME + '.tmp'
+#: Longest metadata.yaml read to find the storage identifier [bytes].
+_METADATA_READ_BYTES = 1 << 20
+
+
+@dataclass(frozen=True)
+class BagDirectory:
+    """One of our bag directories: its path, total size [bytes] and age [ns since epoch]."""
+
+    path: str
+    size_bytes: int
+    mtime_ns: int
+
+
+def _our_files(path: str) -> Optional[List[os.DirEntry]]:
+    """Return the entries of a bag directory of ours, or None when it is not one."""
+    if os.path.islink(path) or not os.path.isdir(path):
+        return None
+    mcap_name = re.compile(re.escape(os.path.basename(path)) + r'_\d+\.mcap')
+    try:
+        with os.scandir(path) as scan:
+            entries = list(scan)
+    except OSError:
+        return None
+    has_mcap = has_metadata = False
+    for entry in entries:
+        if not entry.is_file(follow_symlinks=False):
+            return None
+        if mcap_name.fullmatch(entry.name):
+            has_mcap = True
+        elif entry.name == METADATA_FILENAME:
+            has_metadata = True
+        elif entry.name != _TEMPORARY:
+            return None
+    if has_metadata:
+        storage = _storage_identifier(os.path.join(path, METADATA_FILENAME))
+        if storage is not None and storage != STORAGE_IDENTIFIER:
+            return None
+        has_metadata = storage == STORAGE_IDENTIFIER
+    return entries if has_mcap or has_metadata else None
+
+
+def _storage_identifier(metadata_path: str) -> Optional[str]:
+    """Return the storage identifier of a metadata.yaml, or None when unreadable."""
+    try:
+        with open(metadata_path, 'r', encoding='utf-8', errors='replace') as stream:
+            text = stream.read(_METADATA_READ_BYTES)
+    except OSError:
+        return None
+    match = _STORAGE_RE.search(text)
+    return match.group(1) if match else None
+
+
+def inspect_bag_directory(path: str) -> Optional[BagDirectory]:
+    """
+    Return size and age of a bag directory of ours, or None when it is not one.
+
+    Parameters
+    ----------
+    path : str
+        A directory.
+
+    Returns
+    -------
+    BagDirectory or None
+        See the module doc for what counts as ours.
+
+    """
+    entries = _our_files(path)
+    if entries is None:
+        return None
+    size = mtime = 0
+    for entry in entries:
+        try:
+            status = entry.stat(follow_symlinks=False)
+        except OSError:
+            continue
+        size += status.st_size
+        mtime = max(mtime, status.st_mtime_ns)
+    return BagDirectory(os.path.abspath(path), size, mtime)
+
+
+def list_bags(root: str) -> List[BagDirectory]:
+    """
+    List our bag directories directly in ``root``, oldest first.
+
+    Parameters
+    ----------
+    root : str
+        Recording directory; a missing one holds no bag.
+
+    Returns
+    -------
+    list of BagDirectory
+        Sorted by age, then by path.
+
+    Raises
+    ------
+    RecordingError
+        ``root`` exists but is not a readable directory.
+
+    """
+    if not os.path.lexists(root):
+        return []
+    try:
+        with os.scandir(root) as scan:
+            candidates = [entry.path for entry in scan
+                          if entry.is_dir(follow_symlinks=False)]
+    except OSError as error:
+        raise RecordingError(f'cannot list recording directory {root}: {error}') from error
+    bags = [bag for bag in map(inspect_bag_directory, candidates) if bag is not None]
+    return sorted(bags, key=lambda bag: (bag.mtime_ns, bag.path))
+
+
+def _remove_bag(path: str) -> bool:
+    """Remove our files of a bag directory, then the directory; warn and return False."""
+    entries = _our_files(path)
+    if entries is None:
+        return False
+    try:
+        for entry in entries:
+            os.unlink(entry.path)
+        os.rmdir(path)
+    except OSError as error:
+        warnings.warn(f'retention could not remove bag {path}: {error}', RecordingWarning)
+        return False
+    return True
+
+
+def enforce_retention(root: str, max_bytes: int = DEFAULT_RECORD_MAX_BYTES,
+                      max_bags: int = DEFAULT_RECORD_MAX_BAGS,
+                      keep: Iterable[str] = ()) -> List[str]:
+    """
+    Remove the oldest bag directories of ``root`` until both bounds hold.
+
+    Parameters
+    ----------
+    root : str
+        Recording directory (the node's ``record_dir``).
+    max_bytes : int
+        Bound of the total size of our bags [bytes], default 2 GiB; 0: unbounded.
+    max_bags : int
+        Bound of the number of our bags, default 1000; 0: unbounded.
+    keep : Iterable[str]
+        Bag directories never to remove (the one being written); bags still open in this
+        process are kept too.
+
+    Returns
+    -------
+    list of str
+        The removed bag directories, oldest first. A bag that cannot be removed is
+        skipped with a :class:`~giwc_planner.recording.errors.RecordingWarning`.
+
+    Raises
+    ------
+    RecordingError
+        A bound is not an integer >= 0, or ``root`` is not a readable directory.
+
+    """
+    check_count('max_bytes', max_bytes)
+    check_count('max_bags', max_bags)
+    if not max_bytes and not max_bags:
+        return []
+    protected = {os.path.realpath(path) for path in list(keep) + open_bag_paths()}
+    bags = list_bags(root)
+    total = sum(bag.size_bytes for bag in bags)
+    count = len(bags)
+    removed = []
+    for bag in bags:
+        if not ((max_bytes and total > max_bytes) or (max_bags and count > max_bags)):
+            break
+        if os.path.realpath(bag.path) in protected:
+            continue
+        if _remove_bag(bag.path):
+            removed.append(bag.path)
+            total -= bag.size_bytes
+            count -= 1
+    return removed

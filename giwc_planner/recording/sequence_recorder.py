@@ -1,0 +1,336 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Continuous re-planning: one bag per contact sequence, split into files by size.
+
+:class:`SequenceRecorder` keeps one :class:`~giwc_planner.recording.recorder.BagRecorder`
+open for the sequence being re-planned. :meth:`SequenceRecorder.begin` opens the bag of a
+new sequence (finishing the previous one) and records its inputs once, in arrival order;
+every re-plan then adds its state (``com_state``), outputs and statuses with
+:meth:`SequenceRecorder.write`. When a file reaches ``split_bytes`` the bag goes on in
+``<bag>_<k+1>.mcap`` in the same directory, listed in ``metadata.yaml``'s
+``relative_file_paths`` and ``files``: rosbag2's own split layout, which ``ros2 bag`` and
+``rosbags`` read as one bag. Retention
+(:func:`~giwc_planner.recording.retention.enforce_retention`) runs at start-up, after each
+finished bag and after each split.
+
+Bag directories are named ``<label>_<UTC %Y%m%dT%H%M%S>_<ns within the second, 9 digits>``
+in the recording directory (``_2``, ``_3``, ... appended when that name exists).
+"""
+
+import os
+import threading
+import time
+from typing import Hashable, Iterable, List, NamedTuple, Optional
+
+from .bag_metadata import DEFAULT_QOS
+from .errors import RecordingError
+from .limits import RecordingLimits
+from .recorder import BagRecorder
+from .retention import enforce_retention
+
+
+class InputMessage(NamedTuple):
+    """An input message of a sequence, as received."""
+
+    #: Topic, for example ``'/contact_sequence'``.
+    topic: str
+    #: Type, ``pkg/msg/Type``.
+    type_name: str
+    #: CDR payload.
+    data: bytes
+    #: Receive (log) time [ns].
+    log_time_ns: int
+    #: Offered QoS YAML of its publisher; None: reliable, volatile, keep last 10.
+    qos_profiles_yaml: Optional[str] = None
+    #: Publish time [ns]; None: the log time.
+    publish_time_ns: Optional[int] = None
+
+
+def new_bag_path(root: str, label: str = 'run', now_ns: Optional[int] = None) -> str:
+    """
+    Return a new, not existing bag directory path in ``root`` (not created).
+
+    Parameters
+    ----------
+    root : str
+        Recording directory.
+    label : str
+        Name prefix; characters other than letters, digits, ``-`` and ``_`` become ``_``.
+    now_ns : int, optional
+        Wall time [ns since the epoch]; defaults to now.
+
+    Returns
+    -------
+    str
+        ``<root>/<label>_<UTC date-time>_<ns>`` (see the module doc).
+
+    """
+    now_ns = time.time_ns() if now_ns is None else now_ns
+    stamp = time.strftime('%Y%m%dT%H%M%S', time.gmtime(now_ns // 1_000_000_000))
+    safe = ''.join(c if c.isalnum() or c in '-_' else '_' for c in str(label)) or 'run'
+    base = os.path.join(os.path.abspath(root), f'{safe}_{stamp}_{now_ns % 1_000_000_000:09d}')
+    path, suffix = base, 1
+    while os.path.lexists(path):
+        suffix += 1
+        path = f'{base}_{suffix}'
+    return path
+
+
+class SequenceRecorder:
+    """
+    Record a stream of sequences and their re-plans, one bag per sequence.
+
+    Thread safe; use as a context manager or call :meth:`close`.
+
+    Parameters
+    ----------
+    root : str
+        Recording directory, created when missing.
+    limits : RecordingLimits, optional
+        Message cap, excerpt size, split size and retention bounds; defaults to
+        :class:`RecordingLimits` () (1 MiB, 256 B, 64 MiB, 2 GiB, 1000 bags).
+    storage_preset : str
+        See :class:`BagRecorder`.
+
+    Raises
+    ------
+    RecordingError
+        The recording directory cannot be created or listed.
+
+    """
+
+    def __init__(self, root: str, limits: Optional[RecordingLimits] = None,
+                 storage_preset: str = 'none'):
+        self._root = os.path.abspath(os.fspath(root))
+        self._limits = RecordingLimits() if limits is None else limits
+        self._storage_preset = storage_preset
+        self._lock = threading.RLock()
+        self._bag: Optional[BagRecorder] = None
+        self._key: Optional[Hashable] = None
+        self._file_count = 0
+        self._closed = False
+        try:
+            os.makedirs(self._root, exist_ok=True)
+        except OSError as error:
+            raise RecordingError(f'cannot create recording directory {self._root}: '
+                                 f'{error}') from error
+        #: Bag directories removed by the latest retention pass (start-up, end, split).
+        self.last_removed: List[str] = []
+        self._enforce_retention(())
+
+    @property
+    def root(self) -> str:
+        """Return the recording directory."""
+        return self._root
+
+    @property
+    def limits(self) -> RecordingLimits:
+        """Return the size bounds."""
+        return self._limits
+
+    @property
+    def bag(self) -> Optional[BagRecorder]:
+        """Return the bag of the current sequence, or None."""
+        return self._bag
+
+    @property
+    def key(self) -> Optional[Hashable]:
+        """Return the key of the current sequence, or None."""
+        return self._key if self._bag is not None else None
+
+    def __enter__(self) -> 'SequenceRecorder':
+        """Return the recorder."""
+        return self
+
+    def __exit__(self, exc_type, exc_value, traceback) -> None:
+        """Finish the current bag."""
+        self.close()
+
+    def begin(self, key: Hashable, label: str, inputs: Iterable[InputMessage] = (),
+              now_ns: Optional[int] = None) -> bool:
+        """
+        Make ``key``'s bag the current one; open it and record ``inputs`` when it is new.
+
+        Parameters
+        ----------
+        key : Hashable
+            Identity of the sequence, for example its stamp [ns]; the same key again (a
+            re-plan) keeps the open bag and ignores ``inputs``.
+        label : str
+            Bag name prefix, for example ``'seq_<stamp>'``.
+        inputs : Iterable[InputMessage]
+            The sequence's input messages, written in log-time (arrival) order.
+        now_ns : int, optional
+            Wall time for the bag name [ns]; defaults to now.
+
+        Returns
+        -------
+        bool
+            True when a new bag was opened.
+
+        Raises
+        ------
+        RecordingError
+            Closed recorder, a bag that cannot be created, or a bad input.
+
+        """
+        with self._lock:
+            if self._closed:
+                raise RecordingError(f'sequence recorder of {self._root} is closed')
+            if self._bag is not None and self._key == key:
+                return False
+            self.end()
+            bag = self._open_bag(label, now_ns)
+            self._bag, self._key, self._file_count = bag, key, bag.file_count
+            items = list(inputs)
+            for item in items:
+                bag.add_topic(item.topic, item.type_name, item.qos_profiles_yaml)
+            bag.write_batch([(item.topic, item.data, item.log_time_ns, item.publish_time_ns)
+                             for item in items])
+            self._after_write()
+            return True
+
+    def write(self, topic: str, type_name: str, data: bytes, log_time_ns: int,
+              publish_time_ns: Optional[int] = None,
+              qos_profiles_yaml: Optional[str] = None) -> bool:
+        """
+        Record one message of the current sequence (a state, an output, a status).
+
+        Parameters
+        ----------
+        topic : str
+            Topic; declared on first use with ``type_name`` and ``qos_profiles_yaml``.
+        type_name : str
+            Type, ``pkg/msg/Type``.
+        data : bytes
+            CDR payload.
+        log_time_ns : int
+            Log time [ns].
+        publish_time_ns : int, optional
+            Publish time [ns]; defaults to the log time.
+        qos_profiles_yaml : str, optional
+            Offered QoS YAML; None: reliable, volatile, keep last 10.
+
+        Returns
+        -------
+        bool
+            True when written in full, False when only an excerpt was (too large).
+
+        Raises
+        ------
+        RecordingError
+            No sequence open (call :meth:`begin`), or the write failed.
+
+        """
+        with self._lock:
+            bag = self._current()
+            bag.add_topic(topic, type_name,
+                          DEFAULT_QOS if qos_profiles_yaml is None else qos_profiles_yaml)
+            written = bag.write(topic, data, log_time_ns, publish_time_ns)
+            self._after_write()
+            return written
+
+    def write_rejected(self, topic: str, type_name: str, data: bytes, log_time_ns: int,
+                       reason: str, stamp_ns: Optional[int] = None,
+                       label: str = 'rejected') -> str:
+        """
+        Record a rejected input as an excerpt (see :meth:`BagRecorder.write_rejected`).
+
+        It goes into the current sequence's bag when one is open, else into a bag of its
+        own (named with ``label``) that is finished at once.
+
+        Returns
+        -------
+        str
+            The bag directory it went to.
+
+        Raises
+        ------
+        RecordingError
+            Closed recorder or a failed write.
+
+        """
+        with self._lock:
+            if self._closed:
+                raise RecordingError(f'sequence recorder of {self._root} is closed')
+            if self._bag is not None:
+                self._bag.write_rejected(topic, type_name, data, log_time_ns, reason, stamp_ns)
+                self._after_write()
+                return self._bag.path
+            with self._open_bag(label, None) as bag:
+                bag.write_rejected(topic, type_name, data, log_time_ns, reason, stamp_ns)
+            self._enforce_retention((bag.path,))
+            return bag.path
+
+    def flush(self) -> None:
+        """Push the current bag to disk (see :meth:`BagRecorder.flush`); no bag: nothing."""
+        with self._lock:
+            if self._bag is not None:
+                self._bag.flush()
+
+    def end(self) -> List[str]:
+        """
+        Finish the current sequence's bag, then apply retention.
+
+        Returns
+        -------
+        list of str
+            The bag directories retention removed (never the one just finished).
+
+        Raises
+        ------
+        RecordingError
+            The bag could not be finished (it is not retried).
+
+        """
+        with self._lock:
+            bag, self._bag, self._key = self._bag, None, None
+            if bag is None:
+                return []
+            bag.close()
+            return self._enforce_retention((bag.path,))
+
+    def close(self) -> List[str]:
+        """Finish the current bag (idempotent); return what retention removed."""
+        with self._lock:
+            removed = self.end()
+            self._closed = True
+            return removed
+
+    def _current(self) -> BagRecorder:
+        """Return the open bag, else raise RecordingError."""
+        if self._bag is None:
+            raise RecordingError('no sequence bag is open; call begin() first')
+        return self._bag
+
+    def _open_bag(self, label: str, now_ns: Optional[int]) -> BagRecorder:
+        """Create a bag directory in the recording directory."""
+        limits = self._limits
+        return BagRecorder(new_bag_path(self._root, label, now_ns), self._storage_preset,
+                           max_message_bytes=limits.max_message_bytes,
+                           split_bytes=limits.split_bytes, excerpt_bytes=limits.excerpt_bytes)
+
+    def _after_write(self) -> None:
+        """Apply retention when the current bag went on in a new file."""
+        if self._bag is not None and self._bag.file_count != self._file_count:
+            self._file_count = self._bag.file_count
+            self._enforce_retention((self._bag.path,))
+
+    def _enforce_retention(self, keep) -> List[str]:
+        """Apply the retention bounds, keeping ``keep``; remember what was removed."""
+        self.last_removed = enforce_retention(self._root, self._limits.max_bytes,
+                                              self._limits.max_bags, keep)
+        return self.last_removed

@@ -1,0 +1,141 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Tests of continuous re-planning recording (giwc_planner.recording.sequence_recorder)."""
+
+import os
+
+from bag_test_helpers import (DIMS, dims_cdr, file_order, metadata_yaml, POSES, poses_cdr,
+                              rosbags_read, STATUS, status_cdr, T0)
+from giwc_planner.recording import (EXCERPT_TOPIC, InputMessage, LATCHED_QOS,
+                                    open_bag_paths, RecordingError, RecordingLimits,
+                                    SequenceRecorder)
+import pytest
+from rosbags.rosbag2 import Reader
+
+PATH = ('/com_path', 'nav_msgs/msg/Path')
+MS = 1_000_000
+
+
+def inputs(stamp, poses_ns, dims_ns):
+    """Return the two input halves of a sequence with their arrival times."""
+    return [InputMessage(POSES[0], POSES[1], poses_cdr(stamp_s=stamp), poses_ns),
+            InputMessage(DIMS[0], DIMS[1], dims_cdr(), dims_ns)]
+
+
+def replan(recorder, now_ns, event='planned'):
+    """Record one re-plan's status."""
+    recorder.write(STATUS[0], STATUS[1], status_cdr(event), now_ns)
+
+
+def test_one_bag_per_sequence_inputs_once(tmp_path):
+    """Re-plans of one sequence share its bag; inputs are recorded once; a new key opens a bag."""
+    with SequenceRecorder(str(tmp_path)) as recorder:
+        assert recorder.begin(1, 'seq_1', inputs(1, T0, T0 + MS))
+        for k in range(3):
+            assert not recorder.begin(1, 'seq_1', inputs(1, T0, T0 + MS))
+            replan(recorder, T0 + (10 + k) * MS)
+        first = recorder.bag.path
+        assert recorder.begin(2, 'seq_2', inputs(2, T0 + 50 * MS, T0 + 51 * MS))
+        replan(recorder, T0 + 60 * MS)
+        second = recorder.bag.path
+    assert sorted(os.listdir(tmp_path)) == sorted([os.path.basename(first),
+                                                   os.path.basename(second)])
+    topics = [topic for topic, _, _, _ in rosbags_read(first)]
+    assert topics == [POSES[0], DIMS[0]] + [STATUS[0]] * 3
+    assert [topic for topic, _, _, _ in rosbags_read(second)] == [POSES[0], DIMS[0], STATUS[0]]
+    assert open_bag_paths() == []
+
+
+def test_inputs_written_in_arrival_order(tmp_path):
+    """Dims arriving before the PoseArray are written first: file log times never go back."""
+    with SequenceRecorder(str(tmp_path)) as recorder:
+        recorder.begin(1, 'seq', inputs(1, poses_ns=T0 + 5 * MS, dims_ns=T0 + 2 * MS))
+        replan(recorder, T0 + 9 * MS)
+        bag = recorder.bag
+    order = file_order(bag.mcap_path)
+    assert [topic for topic, _, _ in order] == [DIMS[0], POSES[0], STATUS[0]]
+    times = [time for _, time, _ in order]
+    assert times == sorted(times)
+    assert bag.out_of_order_count == 0
+    assert [seq for _, _, seq in order] == [0, 0, 0]
+
+
+def test_out_of_order_writes_are_kept_and_counted(tmp_path):
+    """The writer never reorders what it is given; a log time going back is counted."""
+    with SequenceRecorder(str(tmp_path)) as recorder:
+        recorder.begin(1, 'seq')
+        replan(recorder, T0 + 9 * MS, 'late')
+        replan(recorder, T0 + 3 * MS, 'early')
+        bag = recorder.bag
+    assert [time for _, time, _ in file_order(bag.mcap_path)] == [T0 + 9 * MS, T0 + 3 * MS]
+    assert bag.out_of_order_count == 1
+
+
+def test_input_qos_given_per_channel(tmp_path):
+    """An input's offered QoS given by the caller is what rosbags reports for that topic."""
+    items = [item._replace(qos_profiles_yaml=LATCHED_QOS) if item.topic == POSES[0] else item
+             for item in inputs(1, T0, T0)]
+    with SequenceRecorder(str(tmp_path)) as recorder:
+        recorder.begin(1, 'seq', items)
+        path = recorder.bag.path
+    with Reader(path) as reader:
+        qos = {c.topic: c.ext.offered_qos_profiles[0] for c in reader.connections}
+    assert (qos[POSES[0]].durability.name, qos[POSES[0]].depth) == ('TRANSIENT_LOCAL', 1)
+    assert (qos[DIMS[0]].durability.name, qos[DIMS[0]].depth) == ('VOLATILE', 10)
+
+
+def test_long_sequence_splits_and_applies_retention(tmp_path):
+    """A sequence past split_bytes goes on in new files of one bag; a split trims old bags."""
+    limits = RecordingLimits(split_bytes=16 * 1024, max_bags=2)
+    with SequenceRecorder(str(tmp_path), limits) as recorder:
+        for key in range(3):
+            recorder.begin(key, f'old{key}', inputs(key, T0 + key, T0 + key))
+        recorder.begin(9, 'long', inputs(9, T0 + 10 * MS, T0 + 10 * MS))
+        assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == [
+            'long', 'old1', 'old2']
+        for k in range(40):
+            recorder.write(STATUS[0], STATUS[1], status_cdr(str(k), 1000), T0 + (20 + k) * MS)
+        bag = recorder.bag
+        assert bag.file_count >= 3
+        assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == ['long', 'old2']
+    assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == ['long', 'old2']
+    meta = metadata_yaml(bag.path)
+    assert meta['relative_file_paths'] == [os.path.basename(p) for p in bag.mcap_paths]
+    assert len(rosbags_read(bag.path)) == 42
+
+
+def test_start_up_retention_trims_the_directory(tmp_path):
+    """Creating the recorder applies the bounds to bags left by earlier runs."""
+    with SequenceRecorder(str(tmp_path), RecordingLimits(max_bags=0)) as recorder:
+        for key in range(4):
+            recorder.begin(key, f'run{key}', inputs(key, T0 + key, T0 + key))
+    assert len(os.listdir(tmp_path)) == 4
+    recorder = SequenceRecorder(str(tmp_path), RecordingLimits(max_bags=1))
+    assert len(recorder.last_removed) == 3
+    assert len(os.listdir(tmp_path)) == 1
+    recorder.close()
+
+
+def test_rejected_input_without_sequence_gets_own_bag(tmp_path):
+    """A rejected input with no sequence open goes to a finished bag of its own."""
+    with SequenceRecorder(str(tmp_path)) as recorder:
+        path = recorder.write_rejected(DIMS[0], DIMS[1], b'\x00\x01', T0, 'bad_input: stamp')
+        assert recorder.bag is None
+        with pytest.raises(RecordingError, match='begin'):
+            replan(recorder, T0)
+    assert [(topic, typ) for topic, typ, _, _ in rosbags_read(path)] == [
+        (EXCERPT_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray')]
+    with pytest.raises(RecordingError, match='closed'):
+        recorder.begin(1, 'seq')
