@@ -47,7 +47,7 @@ import numpy as np
 from .pose_arrays import check_pose_arrays, MAX_COORDINATE_M
 from .stamps import is_int, join_stamp, split_stamp
 from ..exceptions import ContactError, EncodingError
-from ..geometry.contact import ContactSurface, FRICTION_MODELS
+from ..geometry.contact import ContactSurface
 from ..geometry.rotations import rotation_from_quaternion
 from ..geometry.schedule import ContactPhase, ContactSequence
 from ..settings import DEFAULTS
@@ -331,6 +331,38 @@ def max_data_values(max_surfaces: int = DEFAULT_MAX_SURFACES) -> int:
 
     """
     return HEADER_SIZE + int(max_surfaces) * MAX_FIELDS
+
+
+#: Longest ``header.frame_id`` of a PoseArray half [characters].
+MAX_FRAME_ID_CHARS = 256
+
+
+def max_serialized_bytes(topic: str, max_surfaces: int = DEFAULT_MAX_SURFACES) -> int:
+    """
+    Return the largest CDR size [bytes] a valid half of a sequence can have.
+
+    The node compares it with the raw size of every message before deserializing it, so a
+    huge message costs one length comparison. Bounds (CDR with its 4-byte encapsulation):
+
+    - ``contact_sequence`` (PoseArray): 512 bytes of header (a frame id of at most
+      :data:`MAX_FRAME_ID_CHARS` characters) + 56 bytes per pose, ``max_surfaces`` poses;
+    - ``contact_sequence/dims``: 64 bytes + :data:`MAX_LAYOUT_DIMS` labels of at most
+      :data:`MAX_LABEL_LENGTH` characters (+ 16 bytes each) + 8 bytes per value of
+      :func:`max_data_values`.
+
+    Parameters
+    ----------
+    topic : str
+        :data:`POSES_TOPIC` or :data:`DIMS_TOPIC`.
+    max_surfaces : int
+        The planner's ``max_surfaces``.
+
+    """
+    if topic == POSES_TOPIC:
+        return 512 + 56 * int(max_surfaces)
+    if topic == DIMS_TOPIC:
+        return 64 + MAX_LAYOUT_DIMS * (MAX_LABEL_LENGTH + 16) + 8 * max_data_values(max_surfaces)
+    raise ValueError(f'not a half of a contact sequence: {topic!r}')
 
 
 def check_message_size(num_poses: int = 0, num_dims: int = 0, num_data: int = 0,

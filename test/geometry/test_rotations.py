@@ -16,13 +16,12 @@
 
 import math
 
-import numpy as np
-import pytest
-
 from giwc_planner.exceptions import ContactError
 from giwc_planner.geometry.rotations import (compute_skew, quaternion_from_rotation,
                                              rotation_from_quaternion, rotation_from_rpy,
                                              rpy_from_rotation)
+import numpy as np
+import pytest
 
 
 def _random_rotations(count: int, seed: int = 3):
