@@ -17,6 +17,7 @@
 import os
 
 import pytest
+from ros2cli_harness import colcon_build, require_ros2, Ros2Cli
 from ros_harness import random_domain_id
 
 # Whatever a test starts, ROS 2 discovery stays on this machine.
@@ -29,3 +30,23 @@ def domain_id():
     value = random_domain_id()
     os.environ['ROS_DOMAIN_ID'] = str(value)
     return value
+
+
+@pytest.fixture(scope='session')
+def colcon_install(tmp_path_factory):
+    """Build the package with colcon once per session; return the install directory."""
+    return colcon_build(tmp_path_factory.mktemp('colcon_ws'))
+
+
+@pytest.fixture(scope='session')
+def ros2_command():
+    """Return the ``ros2`` command line; skip the test without one (see ros2cli_harness)."""
+    return require_ros2()
+
+
+@pytest.fixture(scope='module')
+def ros2cli(ros2_command, colcon_install, domain_id, tmp_path_factory):
+    """Yield a :class:`Ros2Cli` on the colcon install and the module's domain; stop all."""
+    cli = Ros2Cli(ros2_command, colcon_install, domain_id, tmp_path_factory.mktemp('ros2cli'))
+    yield cli
+    cli.close()

@@ -26,7 +26,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 HEADER = (ROOT / 'scripts' / 'license_header.txt').read_text(encoding='utf-8')
-CHECKED = ['giwc_planner', 'test', 'scripts', 'benchmarks']
+CHECKED = ['giwc_planner', 'test', 'scripts', 'benchmarks', 'launch']
 
 
 def _python_files():

@@ -20,7 +20,7 @@ from ament_flake8.main import main_with_errors
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-CHECKED = ['giwc_planner', 'test', 'scripts', 'benchmarks', 'setup.py']
+CHECKED = ['giwc_planner', 'test', 'scripts', 'benchmarks', 'launch', 'setup.py']
 
 
 @pytest.mark.flake8

@@ -24,30 +24,19 @@ sequence sent by ``giwc-publish``.
 import os
 from pathlib import Path
 import random
-import shutil
 import signal
 import subprocess
 import sys
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-COLCON = Path(sys.executable).parent / 'colcon'
+pytestmark = pytest.mark.ros
 
 
 @pytest.fixture(scope='module')
-def workspace(tmp_path_factory):
-    """Build the package with colcon into a temporary workspace; return its install dir."""
-    if not COLCON.exists():
-        pytest.fail(f'colcon not found next to {sys.executable}: install requirements-test.txt')
-    base = tmp_path_factory.mktemp('colcon_ws')
-    source = base / 'src' / 'giwc_planner'
-    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(
-        '.venv', '.git', 'build', 'install', 'log', 'out', '*.egg-info', '__pycache__'))
-    result = subprocess.run([str(COLCON), 'build', '--packages-select', 'giwc_planner'],
-                            cwd=base, capture_output=True, text=True, timeout=600)
-    assert result.returncode == 0, result.stdout + result.stderr
-    return base / 'install'
+def workspace(colcon_install):
+    """Return the install dir of the session's colcon build (conftest.colcon_install)."""
+    return colcon_install
 
 
 def test_install_layout_for_ros2_run(workspace):
