@@ -57,6 +57,7 @@ setup(
             'giwc-publish = giwc_planner.ros.publish:main',
             'giwc-bench = giwc_planner.tools.benchmark:main',
             'giwc-bag-repair = giwc_planner.recording.bag_repair:main',
+            'giwc-sim = giwc_planner.tools.sim:main',
         ],
     },
 )

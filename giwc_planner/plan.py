@@ -68,6 +68,16 @@ class Plan:
         Wall time of that check [s].
     solution : dict
         The solver's ``x``, ``g``, ``lam_x`` and ``lam_g`` (for warm starts).
+    start_time_s : float
+        Time of step 0 [s] after the sequence's stamp (its ``t = 0``): step ``k`` is at
+        ``stamp + start_time_s + times[k]``. 0 for a plan from the sequence's start; a
+        re-plan (:class:`giwc_planner.online.OnlinePlanner`) starts later, on the ``dt`` grid.
+    terminal : str
+        What the last step is held to: ``'goal'`` (the sequence's goal, at rest, at the end
+        of the sequence), ``'reference'`` (a receding-horizon window that ends on the
+        reference plan's state at :attr:`end_time_s`, from where that plan goes on) or
+        ``'late_goal'`` (the goal at rest at :attr:`end_time_s`, after the end of the
+        sequence, its final stance held meanwhile: a re-plan's last resort).
 
     """
 
@@ -90,6 +100,8 @@ class Plan:
     verification: float = float('nan')
     verify_time_s: float = 0.0
     solution: Dict[str, np.ndarray] = field(default_factory=dict, repr=False)
+    start_time_s: float = 0.0
+    terminal: str = 'goal'
 
     @property
     def min_margin(self) -> float:
@@ -100,3 +112,8 @@ class Plan:
     def num_steps(self) -> int:
         """Return ``N``."""
         return len(self.times) - 1
+
+    @property
+    def end_time_s(self) -> float:
+        """Return the time of the last step [s] after the sequence's stamp."""
+        return float(self.start_time_s + self.times[-1])

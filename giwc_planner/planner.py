@@ -236,6 +236,16 @@ class Planner:
             self._structures.move_to_end(key)
         return structure
 
+    def get_structure(self, num_steps: int, formulation: Formulation,
+                      shape: Shape) -> OcpStructure:
+        """
+        Return the problem of a shape from the structure cache, building it on first use.
+
+        The cache holds :data:`STRUCTURE_CAPACITY` problems (least recently used out); the
+        re-planner of :mod:`giwc_planner.online` builds its windows through it.
+        """
+        return self._get_structure(num_steps, formulation, shape)
+
     def verify(self, sequence: ContactSequence, schedule: StanceSchedule, plan: Plan):
         """
         Check every step of a plan independently on the given (unshrunk) sequence.

@@ -94,7 +94,8 @@ class OcpData:
 
 def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
                    schedule: StanceSchedule, settings: PlannerSettings, start: np.ndarray,
-                   start_velocity: np.ndarray, stance_data: Dict) -> OcpData:
+                   start_velocity: np.ndarray, stance_data: Dict,
+                   initial_guess: bool = True) -> OcpData:
     """
     Fill an :class:`OcpStructure`'s parameters, bounds and initial guess.
 
@@ -113,6 +114,9 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
     stance_data : dict
         What the formulation needs per stance (``'faces'``: face rows (m_s, 6) for
         ``face``; ``'closure'``: whether force closure, for the hybrid).
+    initial_guess : bool
+        Compute the initial guess (:mod:`giwc_planner.ocp.initial_guess`); without it
+        ``x0`` is zero, for a caller that warm-starts from its own point.
 
     Returns
     -------
@@ -148,10 +152,13 @@ def build_ocp_data(structure: OcpStructure, sequence: ContactSequence,
     if structure.velocity_axis:
         lbg.append(np.zeros(n + 1))
         ubg.append(np.full(n + 1, np.inf))
-    x0, forces = compute_initial_guess(structure.layout, structure.num_x, schedule, settings,
-                                       start, start_velocity, np.asarray(sequence.goal),
-                                       floors)
-    formulation.fill_contact_guess(x0, shape, schedule, fill, forces, first_contact, ubx)
+    if initial_guess:
+        x0, forces = compute_initial_guess(structure.layout, structure.num_x, schedule,
+                                           settings, start, start_velocity,
+                                           np.asarray(sequence.goal), floors)
+        formulation.fill_contact_guess(x0, shape, schedule, fill, forces, first_contact, ubx)
+    else:
+        x0 = np.zeros(structure.num_x)
     return OcpData(p=np.concatenate([np.ravel(v) for v in parameters]), lbx=lbx, ubx=ubx,
                    lbg=np.concatenate(lbg), ubg=np.concatenate(ubg), x0=x0, floors=floors,
                    fill=fill)

@@ -71,8 +71,8 @@ def _locate_worst(structure: OcpStructure, data: OcpData, x: np.ndarray, g: np.n
 
 
 def solve_ocp(structure: OcpStructure, data: OcpData, schedule: StanceSchedule,
-              settings: PlannerSettings, warm_start: Optional[Dict[str, np.ndarray]] = None
-              ) -> Tuple[Dict[str, np.ndarray], Dict]:
+              settings: PlannerSettings, warm_start: Optional[Dict[str, np.ndarray]] = None,
+              solver=None) -> Tuple[Dict[str, np.ndarray], Dict]:
     """
     Run IPOPT on one instance and check its answer.
 
@@ -88,6 +88,10 @@ def solve_ocp(structure: OcpStructure, data: OcpData, schedule: StanceSchedule,
         For the accepted constraint violation.
     warm_start : dict, optional
         ``x``, ``lam_x``, ``lam_g`` of a previous solve of the same structure.
+    solver : casadi.Function, optional
+        The IPOPT instance to run (default: the structure's cold one, or its warm one
+        with ``warm_start``), for example one of
+        :meth:`~giwc_planner.ocp.structure.OcpStructure.get_solver`.
 
     Returns
     -------
@@ -103,11 +107,14 @@ def solve_ocp(structure: OcpStructure, data: OcpData, schedule: StanceSchedule,
     """
     arguments = {'p': data.p, 'lbx': data.lbx, 'ubx': data.ubx, 'lbg': data.lbg,
                  'ubg': data.ubg, 'x0': data.x0}
-    solver = structure.solver
+    chosen = structure.solver
     if warm_start is not None and len(warm_start['x']) == structure.num_x:
         arguments.update(x0=warm_start['x'], lam_x0=warm_start['lam_x'],
                          lam_g0=warm_start['lam_g'])
-        solver = structure.warm_solver
+        chosen = structure.warm_solver if solver is None else solver
+    elif solver is not None:
+        chosen = solver
+    solver = chosen
     try:
         result = solver(**arguments)
     except RuntimeError as err:

@@ -197,6 +197,7 @@ class OcpStructure:
                             for key, value in compute_ipopt_options(settings).items()}}
         self.solver = _create_solver('com_ocp', self._nlp, self._options)
         self._warm_solver = None
+        self._solvers: Dict[str, ca.Function] = {}
         self.num_x = x.shape[0]
         self.num_g = g.shape[0]
         self.build_time_s = time.perf_counter() - start
@@ -208,6 +209,20 @@ class OcpStructure:
             options = dict(self._options, **WARM_START_OPTIONS)
             self._warm_solver = _create_solver('com_ocp_warm', self._nlp, options)
         return self._warm_solver
+
+    def get_solver(self, name: str, options: Dict) -> ca.Function:
+        """
+        Return an IPOPT instance of this problem with ``options`` over the cold ones.
+
+        Created on first use and kept under ``name`` (for example the re-planner's warm
+        starts, :mod:`giwc_planner.online`); ``options`` are CasADi ``nlpsol`` options
+        (``'ipopt.<name>'`` for IPOPT's).
+        """
+        solver = self._solvers.get(name)
+        if solver is None:
+            solver = _create_solver(f'com_ocp_{name}', self._nlp, dict(self._options, **options))
+            self._solvers[name] = solver
+        return solver
 
     def key(self) -> Tuple:
         """Return the shape key under which this structure is cached."""

@@ -24,10 +24,14 @@ round) so that the machine's slow phases weigh on every row alike. Medians are r
 with the time split, IPOPT iterations and correctness (IPOPT
 succeeded, the independent LP check passed, goal and final-velocity errors < 1e-6).
 ``--latency`` also measures message-in to ``com_path``-out latency through
-``planner_node``. Usage::
+``planner_node``. ``--replan`` (or ``--replan-only``) benchmarks re-planning in the closed
+loop, receding and full horizon side by side, on the seed's walks and generated walks of
+6, 24 and 96 footsteps (:mod:`giwc_planner.tools.benchmark_replan`). Usage::
 
     giwc-bench [--scenarios a,b] [--formulations face,span] [--repeats N]
                [--baseline-repeats N] [--out PATH] [--latency]
+               [--replan | --replan-only] [--horizon S] [--replan-rate HZ]
+               [--replan-cop-margin M] [--full-until S] [--walks 6,24,96] [--replan-push]
 """
 
 import argparse
@@ -49,6 +53,9 @@ import numpy as np
 from .baseline import solve_baseline
 from .benchmark_latency import (format_latency_table, format_ms, LATENCY_OVERHEAD_TARGET_S,
                                 run_latency)
+from .benchmark_replan import (format_replan_table, load_benchmark_scenarios,
+                               REPLAN_MEDIAN_TARGET_S, REPLAN_P99_TARGET_S, run_replan,
+                               SEED_WALKS)
 from ..exceptions import failure_status, GiwcPlannerError
 from ..formats.scenarios import list_scenarios, load_scenario
 from ..ocp import structure as ocp
@@ -434,6 +441,25 @@ def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
                         help='bound on the node discovery wait [s] (default: %(default)s)')
     parser.add_argument('--plan-timeout', type=float, default=60.0,
                         help='bound on the wait for one com_path [s] (default: %(default)s)')
+    parser.add_argument('--replan', action='store_true',
+                        help='also benchmark closed-loop re-planning (receding and full)')
+    parser.add_argument('--replan-only', action='store_true',
+                        help='benchmark re-planning only (no offline runs)')
+    parser.add_argument('--horizon', type=float, default=2.0,
+                        help='receding window [s] (default: %(default)s)')
+    parser.add_argument('--replan-rate', type=float, default=10.0,
+                        help='re-plans per second (default: %(default)s)')
+    parser.add_argument('--replan-cop-margin', type=float, default=0.01,
+                        help='cop_margin of the re-planning runs [m] (default: %(default)s)')
+    parser.add_argument('--full-until', type=float, default=10.0,
+                        help='full-horizon re-plans during the first S seconds of each walk '
+                             '(default: %(default)s)')
+    parser.add_argument('--walks', default='6,24,96',
+                        help='footsteps of the generated walks (default: %(default)s)')
+    parser.add_argument('--replan-scenarios', default=','.join(SEED_WALKS),
+                        help='seed walks re-planned (default: %(default)s; empty: none)')
+    parser.add_argument('--replan-push', action='store_true',
+                        help='also find the largest recoverable push per mode (minutes)')
     args = parser.parse_args(argv)
     known = list_scenarios()
     args.scenarios = _split(args.scenarios) if args.scenarios else known
@@ -449,6 +475,17 @@ def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
         parser.error('--repeats and --latency-repeats must be >= 1, --baseline-repeats >= 0')
     if args.discovery_timeout < 3.0:
         parser.error('--discovery-timeout must be at least 3 s')
+    try:
+        args.walks = [int(item) for item in _split(args.walks)]
+    except ValueError:
+        parser.error('--walks must be comma-separated footstep counts')
+    if any(count < 2 for count in args.walks) or args.horizon <= 0.0 \
+            or args.replan_rate <= 0.0 or args.full_until < 0.0:
+        parser.error('--walks >= 2, --horizon and --replan-rate > 0, --full-until >= 0')
+    args.replan_scenarios = _split(args.replan_scenarios)
+    bad = [name for name in args.replan_scenarios if name not in known]
+    if bad:
+        parser.error(f'unknown re-planning scenario(s) {bad}')
     return args
 
 
@@ -474,8 +511,9 @@ def main(argv: Optional[List[str]] = None) -> int:
     print(f'{header["date"]}  {header["cpu"]} ({header["cpu_count"]} cores)  python '
           f'{header["python"]}  numpy {header["numpy"]}  casadi {header["casadi"]}  IPOPT '
           f'{header["ipopt"]["version"]} ({header["ipopt"]["linear_solver"]})')
-    rows = [] if args.latency_only else run_offline(args.scenarios, args.formulations,
-                                                    args.repeats, args.baseline_repeats)
+    offline = not (args.latency_only or args.replan_only)
+    rows = run_offline(args.scenarios, args.formulations, args.repeats,
+                       args.baseline_repeats) if offline else []
     report = {'header': header, 'rows': _strip_runs(rows), 'aggregate': aggregate(rows)}
     if rows:
         print(f'cold: {args.repeats} fresh planners; warm: {args.repeats} replans; baseline: '
@@ -495,6 +533,22 @@ def main(argv: Optional[List[str]] = None) -> int:
         print(f'latency: message in -> com_path out, {args.latency_repeats} messages per row, '
               f'medians; overhead = latency - node plan_time_s')
         print(format_latency_table(latency))
+    if args.replan or args.replan_only:
+        _warm_up()
+        replan = run_replan(load_benchmark_scenarios(args.replan_scenarios, args.walks),
+                            args.horizon, args.replan_rate, args.replan_cop_margin,
+                            args.full_until, args.replan_push)
+        replan['options'] = {'horizon_s': args.horizon, 'rate_hz': args.replan_rate,
+                             'cop_margin': args.replan_cop_margin,
+                             'full_until_s': args.full_until,
+                             'targets_s': {'median': REPLAN_MEDIAN_TARGET_S,
+                                           'p99': REPLAN_P99_TARGET_S}}
+        report['replan'] = _strip_runs([replan])[0]
+        print(f're-planning: closed loop at {args.replan_rate:g} Hz, receding window '
+              f'{args.horizon:g} s, cop_margin {args.replan_cop_margin:g} m; times per '
+              f're-plan call [ms] (wall, and CPU of the calling thread); full horizon: '
+              f're-plans in the first {args.full_until:g} s')
+        print(format_replan_table(replan))
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, 'w', encoding='utf-8') as stream:
         json.dump(report, stream, indent=1)

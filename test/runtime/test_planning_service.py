@@ -20,6 +20,7 @@ nothing of the process machinery is mocked.
 """
 
 import os
+from pathlib import Path
 import signal
 import statistics
 import subprocess
@@ -341,4 +342,6 @@ def test_no_process_outlives_the_tests():
     deadline = time.monotonic() + 2.0
     while child_pids() and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert child_pids() == []
+    left = {pid: Path(f'/proc/{pid}/cmdline').read_bytes().replace(b'\0', b' ')[:200]
+            for pid in child_pids()}
+    assert left == {}

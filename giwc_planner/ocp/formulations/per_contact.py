@@ -170,7 +170,9 @@ class PerContactFormulation(Formulation):
         if pairs:
             steps, slots_used = np.array(pairs).T
             spans = np.stack([fill.local_spans[k][j] for k, j in pairs])  # (P, 6, per_slot)
-            rows = np.stack([fill.unit_faces[k][:, 6 * j:6 * j + 6] for k, j in pairs])
+            # Every step's unit faces (16, 6 slots) as one array, then each pair's block.
+            faces = np.stack(fill.unit_faces).reshape(n + 1, -1, shape.width, 6)
+            rows = faces[steps, :, slots_used, :]  # (P, 16, 6)
             local = np.einsum('pab,pb->pa', spans, contact[steps, slots_used])
             pair_margins = -np.max(np.einsum('pra,pa->pr', rows, local), axis=1)
             np.minimum.at(margins, steps, pair_margins)

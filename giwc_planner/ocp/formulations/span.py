@@ -22,7 +22,7 @@ measured. Generators that are combinations of their stance's others are fixed at
 problem with the same cones.
 """
 
-from typing import Dict
+from typing import Dict, Optional, Sequence
 
 import numpy as np
 from scipy.optimize import nnls
@@ -57,7 +57,7 @@ class SpanFormulation(PerContactFormulation):
         n = schedule.num_steps
         fill = self.fill_slots(shape, sequence, schedule, first_contact, lbx, ubx, True)
         self._fix_redundant_generators(shape, schedule, fill.contact_maps, first_contact,
-                                       lbx, ubx)
+                                       lbx, ubx, stance_data.get('redundant'))
         steps = self.balance_steps(shape, n)
         per_step = SURFACE_GENERATORS * shape.width
         columns = (per_step * steps[:, None] + np.arange(per_step)).ravel()
@@ -68,7 +68,7 @@ class SpanFormulation(PerContactFormulation):
 
     def _fix_redundant_generators(self, shape: Shape, schedule: StanceSchedule,
                                   blocks: np.ndarray, first_contact: int, lbx: np.ndarray,
-                                  ubx: np.ndarray):
+                                  ubx: np.ndarray, known: Optional[Sequence] = None):
         """
         Fix at zero the weights of generators that are combinations of their stance's others.
 
@@ -88,17 +88,23 @@ class SpanFormulation(PerContactFormulation):
             Index of the first contact variable.
         lbx, ubx : np.ndarray
             Bounds of the decision vector, changed in place.
+        known : sequence of np.ndarray, optional
+            Per stance, the masks :func:`compute_redundant_generators` returns for its span
+            (``stance_data['redundant']``, for a caller that computed them once for many
+            problems on the same stances); computed here by default.
 
         """
         slots = shape.width
         per_step = SURFACE_GENERATORS * slots
-        first_steps = [int(np.argmax(schedule.stance_of_step == s))
-                       for s in range(len(schedule.stances))]
-        counts = [min(len(stance), slots) for stance in schedule.stances]
-        spans = [blocks[:, per_step * k:per_step * k + SURFACE_GENERATORS * count]
-                 for k, count in zip(first_steps, counts)]
-        redundant = np.zeros((len(spans), per_step), dtype=bool)  # per stance, padded
-        for stance_index, mask in enumerate(compute_redundant_generators(spans)):
+        if known is None:
+            first_steps = [int(np.argmax(schedule.stance_of_step == s))
+                           for s in range(len(schedule.stances))]
+            counts = [min(len(stance), slots) for stance in schedule.stances]
+            spans = [blocks[:, per_step * k:per_step * k + SURFACE_GENERATORS * count]
+                     for k, count in zip(first_steps, counts)]
+            known = compute_redundant_generators(spans)
+        redundant = np.zeros((len(schedule.stances), per_step), dtype=bool)  # padded
+        for stance_index, mask in enumerate(known):
             redundant[stance_index, :len(mask)] = mask
         index = first_contact + np.flatnonzero(redundant[schedule.stance_of_step].ravel())
         lbx[index] = ubx[index] = 0.0

@@ -1,0 +1,34 @@
+# Copyright 2026 The giwc_planner Authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Planning in the loop: time-anchored re-plans, receding horizon, closed-loop simulation.
+
+"Online" as opposed to the one-shot (offline) plans of :class:`giwc_planner.planner.Planner`:
+:class:`OnlinePlanner` re-plans an accepted sequence from measured states at absolute
+times (:mod:`.timing`, :mod:`.window`, :mod:`.replanner`); :mod:`.simulation` closes the
+loop on a point mass with pushes, a mass error and state noise; :mod:`.walks` generates the
+long walks of the benchmarks. Pure Python, no ROS.
+"""
+
+from .replanner import OnlinePlanner, Track
+from .timing import compute_start_step, propagate_state, shift_sequence
+
+__all__ = [
+    'compute_start_step',
+    'OnlinePlanner',
+    'propagate_state',
+    'shift_sequence',
+    'Track',
+]
