@@ -51,6 +51,8 @@
   <test_depend>ros2param</test_depend>
   <test_depend>ros2run</test_depend>
   <test_depend>ros2service</test_depend>
+  <test_depend>ros2topic</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
   <!--
     No rosdep key exists for the test-only rosbags (a bag reader independent of the
     node's writer): pip-installed from requirements-test.txt.

@@ -38,20 +38,23 @@
     # Independent contact-force check of every step before a plan is published
     verify: true
     verify_tolerance: 1.0e-6        # [body weights] largest residual accepted, (0, 0.1]
-    # Node only
-    frame_id: world                 # planning frame: incoming PoseArrays must use it
-    record: true                    # record every run to MCAP
-    record_dir: giwc_recordings     # [path] bag directories are created here
-    pairing_timeout: 2.0            # [s] an unpaired poses/dims half expires after this
-    com_state_timeout: 0.5          # [s] com_state older than this is ignored
-    # Topic names (relative: they follow the node namespace; remapping works as well)
-    topics:
-      contact_sequence: contact_sequence
-      contact_sequence_dims: contact_sequence/dims
-      com_state: com_state
-      com_path: com_path
-      com_trajectory: com_trajectory
-      contact_markers: contact_markers
-      planner_status: planner_status
     # Online re-planning (giwc_planner.online.OnlinePlanner)
-    horizon: 0.0                    # [s] receding-horizon window; 0: re-plan to the end
+    horizon: 0.0                    # [s] receding-horizon window, in [0, 86400]; 0: to the end
+    # Node only (giwc_planner/ros/parameters.py; ro: read-only, set at start-up)
+    frame_id: world                 # planning frame: poses and com_state must be in it
+    record: true                    # record every sequence and its plans to MCAP
+    record_dir: giwc_recordings     # ro [path] one bag directory per sequence
+    record_max_bytes: 2147483648    # ro [bytes] all bags of record_dir; oldest removed; 0: no bound
+    record_max_bags: 1000           # ro number of bags of record_dir; oldest removed; 0: no bound
+    record_split_bytes: 67108864    # ro [bytes] a bag goes on in a new .mcap file; 0: no split
+    record_max_message_bytes: 1048576  # ro [bytes] larger inputs are recorded as an excerpt
+    record_excerpt_bytes: 256       # ro [bytes] payload kept in an excerpt, in [0, 4096]
+    pairing_timeout: 5.0            # [s] an unpaired poses/dims half expires, in [0.01, 3600]
+    com_state_timeout: 0.5          # [s] older com_state (stamp or receipt) unused, [0.001, 60]
+    replan_rate: 0.0                # [Hz] periodic re-plans from com_state, [0, 1000]; 0: off
+    replan_lead: 0.0                # [s] a re-plan starts at the first step after now + lead
+    plan_timeout: 30.0              # [s] limit on one whole plan; the process is replaced
+    plan_memory_limit: 2147483648   # ro [bytes] address space of the planning process; 0: none
+    diagnostics_period: 1.0         # [s] summary on /diagnostics, in [0, 3600]; 0: events only
+    # Topic names are not parameters: remap them (ros2 run ... --ros-args -r com_path:=plan).
+    # QoS: qos_overrides./<topic>.<publisher|subscription>.<policy> (reliability, depth, ...).

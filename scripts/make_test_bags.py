@@ -31,9 +31,11 @@ from typing import List, Optional
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
+from giwc_planner.formats.cdr import serialize  # noqa: E402
+from giwc_planner.formats.messages import encode_sequence  # noqa: E402
 from giwc_planner.formats.scenarios import load_scenario  # noqa: E402
-from giwc_planner.ros.messages import encode_sequence_messages  # noqa: E402
-from giwc_planner.ros.topic_recorder import TopicRecorder  # noqa: E402
+from giwc_planner.formats.topics import offered_qos_yaml, TOPICS  # noqa: E402
+from giwc_planner.recording import BagRecorder  # noqa: E402
 
 #: Scenarios written by default, in stamp order.
 SCENARIOS = ('flat_straight', 'oblique', 'stairs', 'wall_climb', 'box')
@@ -71,13 +73,16 @@ def write_bag(name: str, stamp_ns: int, output_dir: Path) -> Path:
 
     """
     scenario = load_scenario(name)
-    poses, dims = encode_sequence_messages(scenario.sequence, stamp_ns, FRAME_ID)
+    poses, dims = encode_sequence(scenario.sequence, stamp_ns, FRAME_ID)
     bag_dir = output_dir / name
     if bag_dir.exists():
         shutil.rmtree(bag_dir)
-    with TopicRecorder(str(bag_dir)) as recorder:
-        recorder.record('contact_sequence', poses, stamp_ns)
-        recorder.record('contact_sequence/dims', dims, stamp_ns + DIMS_DELAY_NS)
+    with BagRecorder(str(bag_dir)) as bag:
+        for topic, values, log_ns in (('contact_sequence', poses, stamp_ns),
+                                      ('contact_sequence/dims', dims, stamp_ns + DIMS_DELAY_NS)):
+            type_name = TOPICS[topic].type_name
+            bag.add_topic('/' + topic, type_name, offered_qos_yaml(topic))
+            bag.write('/' + topic, serialize(type_name, values), log_ns)
     return bag_dir
 
 

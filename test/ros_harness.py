@@ -36,9 +36,10 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 from giwc_planner.formats.encoding import SLOT_STAMP_NANOSEC, SLOT_STAMP_SEC
 from giwc_planner.formats.stamps import split_stamp
+from giwc_planner.formats.topics import TOPICS
+from giwc_planner.ros.conversion import message_class
 from giwc_planner.ros.messages import ns_to_stamp, stamp_to_ns
 from giwc_planner.ros.plan_messages import status_values
-from giwc_planner.ros.planner_node import MESSAGE_TYPES
 from giwc_planner.ros.qos import topic_profile
 from mcap.reader import make_reader
 from nav_msgs.msg import Odometry, Path as PathMsg
@@ -58,11 +59,13 @@ DATA_DIR = Path(__file__).resolve().parent / 'data'
 #: Name of the node under test.
 NODE_NAME = 'planner_node'
 #: Events that end the processing of a sequence.
-FINAL_EVENTS = ('planned', 'failed', 'rejected', 'superseded', 'coalesced')
+FINAL_EVENTS = ('planned', 'replanned', 'failed', 'rejected', 'superseded')
 #: Discovery may take seconds on a loaded machine.
 DISCOVERY_TIMEOUT_S = 30.0
 #: Settle time after discovery, so the node's writers also matched us [s].
 SETTLE_S = 0.5
+
+MESSAGE_TYPES = {name: message_class(topic.type_name) for name, topic in TOPICS.items()}
 
 
 def random_domain_id() -> int:
@@ -341,8 +344,8 @@ class Client:
         """
         Wait for the ``count``-th plan of sequence ``stamp_ns`` and its outputs.
 
-        The outputs of one plan are stamped between the previous status of that sequence
-        and its ``planned`` status (both on the node's clock).
+        The outputs of a plan are stamped with the absolute time of its step 0, which its
+        status gives as ``plan_stamp`` (the sequence stamp plus ``start_time_s``).
 
         Returns
         -------
@@ -353,14 +356,11 @@ class Client:
 
         """
         status = self.wait_status(stamp_ns, FINAL_EVENTS, timeout_s, count)
-        assert status['event'] == 'planned', status
-        own = self.statuses_of(stamp_ns)
-        before = [s['stamp_ns'] for s in own if s['stamp_ns'] < status['stamp_ns']]
-        low, high = max(before, default=0), status['stamp_ns']
+        assert status['event'] in ('planned', 'replanned'), status
+        plan_stamp = int(status['plan_stamp'])
 
         def matching(topic):
-            return [m for m in self.outputs[topic]
-                    if low < stamp_to_ns(m.header.stamp) <= high]
+            return [m for m in self.outputs[topic] if stamp_to_ns(m.header.stamp) == plan_stamp]
         got = self.spin_until(lambda: matching('com_path') and matching('com_trajectory'),
                               10.0)
         assert got, f'no com_path/com_trajectory of the plan {status}'
@@ -430,15 +430,15 @@ def read_bag(bag_dir: Path) -> List[Tuple[str, object, int]]:
     -------
     list of tuple
         ``(topic, message, log_time_ns)`` in log-time order; topics without the leading
-        slash (keys of ``MESSAGE_TYPES``).
+        slash (keys of ``MESSAGE_TYPES``, and ``rejected_inputs``).
 
     """
     out = []
     with open(bag_mcap_path(bag_dir), 'rb') as stream:
         for _, channel, message in make_reader(stream).iter_messages(log_time_order=True):
             topic = channel.topic.lstrip('/')
-            out.append((topic, deserialize_message(message.data, MESSAGE_TYPES[topic]),
-                        message.log_time))
+            kind = MESSAGE_TYPES.get(topic, DiagnosticArray)  # rejected_inputs excerpts
+            out.append((topic, deserialize_message(message.data, kind), message.log_time))
     return out
 
 

@@ -23,8 +23,7 @@ import textwrap
 from giwc_planner import settings as settings_module
 from giwc_planner.exceptions import ParameterError
 from giwc_planner.formats.encoding import DEFAULT_MAX_SURFACES
-from giwc_planner.formats.topics import TOPICS
-from giwc_planner.ros.planner_node import NODE_DEFAULTS
+from giwc_planner.ros.parameters import NODE_PARAMETERS
 from giwc_planner.settings import available_linear_solvers, DEFAULTS, LINEAR_SOLVER_CANDIDATES
 from giwc_planner.settings import load_parameters_file, PlannerSettings, settings_from_parameters
 import pytest
@@ -37,10 +36,9 @@ def test_yaml_lists_every_parameter_with_its_default():
     parameters = load_parameters_file(str(CONFIG))
     expected = DEFAULTS.to_dict()
     expected['positive_velocity_axis'] = [0.0, 0.0, 0.0]  # ROS has no null: zero = none
-    expected.update(NODE_DEFAULTS)
-    topics = parameters.pop('topics')
+    expected.update({name: item.default for name, item in NODE_PARAMETERS.items()})
+    assert 'topics' not in parameters  # remap topics; they are not parameters
     assert parameters == expected
-    assert topics == {topic.replace('/', '_'): topic for topic in TOPICS}
     assert settings_from_parameters(parameters) == DEFAULTS
 
 

@@ -667,9 +667,10 @@ def _check_fields(fields: Dict[str, np.ndarray]):
         bad = np.nonzero(~predicate(fields))[0]
         if bad.size:
             index = int(bad[0])
-            detail = f'got {fields[name][index]!r}'
+            detail = f'got {float(fields[name][index])!r}'
             if name == 't_off':
-                detail = f'got [{fields["t_on"][index]!r}, {fields["t_off"][index]!r})'
+                detail = (f'got [{float(fields["t_on"][index])!r}, '
+                          f'{float(fields["t_off"][index])!r})')
             raise EncodingError(f'surface {index}: {text}, {detail}')
 
 

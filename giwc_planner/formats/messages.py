@@ -60,7 +60,14 @@ SURFACE_THICKNESS = 0.01
 
 
 def stamp(stamp_ns: int) -> Dict[str, int]:
-    """Return a ``builtin_interfaces/Time`` dict of int nanoseconds (> 0, int32 seconds)."""
+    """
+    Return a ``builtin_interfaces/Time`` dict of int nanoseconds (int32 seconds).
+
+    0 is a valid output stamp (simulated time before the first ``/clock``); a sequence's
+    own stamp must be > 0 (:func:`giwc_planner.formats.stamps.split_stamp`).
+    """
+    if stamp_ns == 0:
+        return {'sec': 0, 'nanosec': 0}
     sec, nanosec = split_stamp(stamp_ns)
     return {'sec': sec, 'nanosec': nanosec}
 

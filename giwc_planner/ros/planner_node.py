@@ -13,385 +13,706 @@
 # limitations under the License.
 
 """
-planner_node: the GIWC CoM planner on ROS 2 topics.
+planner_node: the GIWC CoM planner on ROS 2 topics, re-planning in the loop.
 
-Subscribes ``contact_sequence`` (``geometry_msgs/PoseArray``) and ``contact_sequence/dims``
-(``std_msgs/Float64MultiArray``, layout in ``msg_defs/ContactSequence.md``), paired by
-stamp, and optionally ``com_state`` (``nav_msgs/Odometry``: a fresh one sets the start).
-Publishes ``com_path``, ``com_trajectory``, ``contact_markers`` (latched) and
-``planner_status``; serves ``~/replan`` (``std_srvs/Trigger``). Plans run on one worker
-thread, newest sequence first; every run is recorded to its own MCAP bag.
+Topics (relative names: they follow the namespace and remaps; QoS in
+:mod:`giwc_planner.formats.topics`, each overridable with ``qos_overrides.<topic>.*``):
 
-This module holds no math: it converts messages, calls :class:`giwc_planner.Planner` and
-publishes.
+- in: ``contact_sequence`` (``geometry_msgs/PoseArray``) and ``contact_sequence/dims``
+  (``std_msgs/Float64MultiArray``), paired by stamp (``msg_defs/ContactSequence.md``);
+  ``com_state`` (``nav_msgs/Odometry``, best effort: the measured CoM state,
+  :mod:`giwc_planner.formats.com_state`);
+- out (latched): ``com_path``, ``com_trajectory``, ``contact_markers``, stamped in absolute
+  time (the sequence's stamp plus the plan's start); ``planner_status`` and
+  ``/diagnostics`` (``diagnostic_msgs/DiagnosticArray``);
+- service ``~/replan`` (``std_srvs/Trigger``): re-plan the last accepted sequence from now.
+
+Plans run in a supervised planning process (:class:`giwc_planner.runtime.PlanningService`
+around :class:`giwc_planner.online.session.OnlineSession`): at most one runs and one waits,
+the newest request wins, a plan that crashes, runs past ``plan_timeout`` or takes too much
+memory is reported ``failed`` and the process is replaced. Callbacks only check, convert and
+queue. Every sequence is recorded to its own MCAP bag with its re-plans
+(:mod:`giwc_planner.ros.run_recording`). Parameters: :mod:`giwc_planner.ros.parameters`.
+
+This module holds no math.
 """
 
-from dataclasses import dataclass, field, fields
-import os
+from dataclasses import dataclass
+import functools
 import sys
 import threading
 import time
-from typing import Dict, List, Optional
+import traceback
+from typing import Dict, Hashable, Optional, Tuple
+import zlib
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 from nav_msgs.msg import Odometry
-import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 import rclpy
+from rclpy.clock import Clock, ClockType
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
+                              ParameterException)
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.qos_overriding_options import QoSOverridingOptions
+from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
 from .conversion import message_class
-from .messages import decode_dims_message, decode_sequence_messages, dims_stamp_ns, stamp_to_ns
+from .messages import (decode_dims_message, decode_sequence_messages, dims_stamp_ns,
+                       stamp_to_ns)
+from .parameters import check_node_parameter, declarations, NODE_PARAMETERS
 from .plan_messages import make_status, plan_to_messages
-from .qos import topic_profile
-from .topic_recorder import make_run_directory, TopicRecorder
-from ..exceptions import failure_status, GiwcPlannerError, ParameterError, RecordingError
+from .qos import to_profile, topic_profile
+from .run_recording import RunRecording
+from ..exceptions import EncodingError, failure_status, GiwcPlannerError, ParameterError
 from ..formats import messages
-from ..formats.pairing import SequencePairer
-from ..formats.topics import TOPICS
-from ..geometry.schedule import ContactSequence
-from ..planner import Planner
-from ..runtime.worker import LatestJobWorker
-from ..settings import DEFAULTS, PlannerSettings, settings_from_parameters
+from ..formats.com_state import ComState, make_com_state, MAX_ODOMETRY_BYTES, staleness
+from ..formats.encoding import DIMS_TOPIC, max_serialized_bytes, POSES_TOPIC
+from ..formats.pairing import PAIRED, SequencePairer, SUPERSEDED
+from ..formats.topics import DIAGNOSTICS_TOPIC, PLAN_TOPICS, RELIABLE, TOPICS
+from ..geometry.schedule import compute_stance_schedule, ContactSequence
+from ..online.session import PlanRequest
+from ..recording import InputMessage, qos_profiles_yaml_from_endpoints, RecordingLimits
+from ..runtime import JobResult, PlanningService
+from ..settings import settings_from_parameters
 
-#: Node-only parameters and their defaults (planner parameters: settings.DEFAULTS).
-NODE_DEFAULTS = {
-    'frame_id': 'world',
-    'record': True,
-    'record_dir': 'giwc_recordings',
-    'pairing_timeout': 2.0,
-    'com_state_timeout': 0.5,
-}
+#: The planning process's object: :class:`giwc_planner.online.session.OnlineSession`.
+SESSION_FACTORY = ('giwc_planner.online.session', 'OnlineSession')
+#: Period of the housekeeping timer (pairing expiry, diagnostics summary) [s], steady clock.
+HOUSEKEEPING_PERIOD_S = 0.1
+#: Shortest interval between two warnings of one kind (stale or bad com_state) [s].
+WARNING_THROTTLE_S = 1.0
+#: A callback slower than this is counted as slow [s].
+SLOW_CALLBACK_S = 0.05
+#: Callbacks of the planning service's delivery thread (not executor callbacks: they may
+#: take longer than SLOW_CALLBACK_S without delaying any input).
+DELIVERY_CALLBACKS = ('result', 'coalesced')
+#: Halves of different sequences waiting at once (per kind).
+PAIRING_CAPACITY = 8
+#: A sequence's bag is finished once no plan of it has been queued or running for this
+#: long [s] (also when a new sequence comes, and at shutdown); a later re-plan opens a new
+#: bag of that sequence, with its inputs again.
+BAG_IDLE_S = 1.0
 
-MESSAGE_TYPES = {name: message_class(topic.type_name) for name, topic in TOPICS.items()}
-#: Period of the pairing-expiry timer [s].
-EXPIRY_PERIOD_S = 0.2
 
+@dataclass(frozen=True, eq=False)
+class AcceptedSequence:
+    """The sequence being planned: its key, stamp [ns] and contents."""
 
-def topic_parameter(topic: str) -> str:
-    """Return the parameter holding a topic's name (``topics.contact_sequence_dims``)."""
-    return 'topics.' + topic.replace('/', '_')
-
-
-@dataclass
-class PlanJob:
-    """A paired, decoded sequence waiting to be planned (and its run recording)."""
-
-    sequence: ContactSequence
+    key: Hashable
     stamp_ns: int
-    messages: List = field(default_factory=list)
-    recorder: Optional[TopicRecorder] = None
-    reason: str = 'new sequence'
+    sequence: ContactSequence
+    inputs: Tuple[InputMessage, ...] = ()
+
+    @property
+    def end_ns(self) -> int:
+        """Return the absolute time of the sequence's end [ns]."""
+        return self.stamp_ns + int(round(self.sequence.duration * 1e9))
+
+
+@dataclass(frozen=True, eq=False)
+class JobContext:
+    """What the node remembers about a submitted plan job (stays in this process)."""
+
+    trigger: str
+    key: Hashable
+    stamp_ns: int
+    sequence: ContactSequence
+    submitted: float
+    from_state: bool
+
+
+def timed(name: str):
+    """Decorate a callback: measure its duration into the node's callback statistics."""
+    def decorate(callback):
+        @functools.wraps(callback)
+        def wrapper(self, *args):
+            begin = time.perf_counter()
+            try:
+                return callback(self, *args)
+            except Exception as error:  # noqa: B902 - no input may stop the executor
+                self._callback_failed(name, error)
+                return args[-1] if name == 'replan_service' else None
+            finally:
+                self._callback_done(name, time.perf_counter() - begin)
+        return wrapper
+    return decorate
 
 
 class PlannerNode(Node):
-    """ROS 2 node wrapping :class:`giwc_planner.Planner`."""
+    """ROS 2 node around the planning process; see the module docstring."""
 
     def __init__(self, **kwargs):
         super().__init__('planner_node', **kwargs)
-        for item in fields(PlannerSettings):
-            value = getattr(DEFAULTS, item.name)
-            if item.name == 'positive_velocity_axis':
-                value = [0.0, 0.0, 0.0]
-            self.declare_parameter(item.name, list(value) if isinstance(value, tuple)
-                                   else value)
-        for name, value in NODE_DEFAULTS.items():
-            self.declare_parameter(name, value)
-        for topic in TOPICS:
-            self.declare_parameter(topic_parameter(topic), topic)
+        self._declare()
+        values = {name: self.get_parameter(name).value for name in declarations()}
+        for name in NODE_PARAMETERS:
+            check_node_parameter(name, values[name])
+        self._values = values
+        self._settings = settings_from_parameters(values)
         self._lock = threading.Lock()
-        self._settings = self._read_settings({})
-        self._pending_settings: Optional[PlannerSettings] = None
-        self.planner = Planner(self._settings)
-        self._pairer = SequencePairer(timeout_s=self._param('pairing_timeout'))
-        self._com_state = None  # (Odometry, receive time [s])
-        self._last_job: Optional[PlanJob] = None
-        self._recording_ok = True
-        self._recorders: Dict[int, TopicRecorder] = {}
-        self._output_publishers = {}
-        for topic in ('com_path', 'com_trajectory', 'contact_markers', 'planner_status'):
-            self._output_publishers[topic] = self.create_publisher(
-                MESSAGE_TYPES[topic], self._topic(topic), topic_profile(topic))
-        self.create_subscription(PoseArray, self._topic('contact_sequence'),
-                                 self.poses_callback, topic_profile('contact_sequence'))
-        self.create_subscription(Float64MultiArray, self._topic('contact_sequence/dims'),
-                                 self.dims_callback, topic_profile('contact_sequence/dims'))
-        self.create_subscription(Odometry, self._topic('com_state'), self.com_state_callback,
-                                 topic_profile('com_state'))
-        self.create_service(Trigger, '~/replan', self.replan_callback)
-        self.create_timer(EXPIRY_PERIOD_S, self.expiry_timer_callback)
-        self.add_on_set_parameters_callback(self.parameters_callback)
-        self.worker = LatestJobWorker(self._plan_job, on_dropped=self._drop_job,
-                                      on_error=self._job_crashed)
+        self._counts: Dict[str, float] = dict.fromkeys((
+            'sequences_accepted', 'sequences_rejected', 'inputs_rejected', 'plans',
+            'replans', 'failures', 'superseded', 'coalesced', 'message_gaps',
+            'states_ignored', 'states_stale', 'slow_callbacks', 'callback_errors',
+            'recording_errors'), 0)
+        self._callback_max_s: Dict[str, float] = {}
+        self._last_sequence_number: Dict[str, int] = {}
+        self._warned: Dict[str, float] = {}
+        self._last_outcome = ('ok', 'no plan yet')
+        self._sequence: Optional[AcceptedSequence] = None
+        self._state: Optional[ComState] = None
+        self._state_input: Optional[InputMessage] = None
+        self._pairer = SequencePairer(values['pairing_timeout'], PAIRING_CAPACITY)
+        self._steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self._next_summary = 0.0
+        self._outstanding = 0
+        self._last_activity = time.monotonic()
+
+        overrides = QoSOverridingOptions.with_default_policies()
+        self._outputs = {
+            name: self.create_publisher(message_class(TOPICS[name].type_name), name,
+                                        topic_profile(name), qos_overriding_options=overrides)
+            for name in PLAN_TOPICS + ('planner_status',)}
+        self._diagnostics = self.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC,
+                                                  to_profile(RELIABLE))
+        self._inputs = {
+            POSES_TOPIC: self.create_subscription(
+                PoseArray, POSES_TOPIC, self._poses_callback, topic_profile(POSES_TOPIC),
+                qos_overriding_options=overrides, raw=True),
+            DIMS_TOPIC: self.create_subscription(
+                Float64MultiArray, DIMS_TOPIC, self._dims_callback, topic_profile(DIMS_TOPIC),
+                qos_overriding_options=overrides, raw=True),
+            'com_state': self.create_subscription(
+                Odometry, 'com_state', self._com_state_callback, topic_profile('com_state'),
+                qos_overriding_options=overrides, raw=True),
+        }
+        self._names = {name: sub.topic_name for name, sub in self._inputs.items()}
+        self._names.update({name: pub.topic_name for name, pub in self._outputs.items()})
+        # What each output offers (after QoS overrides), as its bag topic records it.
+        self._output_qos = {name: qos_profiles_yaml_from_endpoints([pub.qos_profile])
+                            for name, pub in self._outputs.items()}
+        self.create_service(Trigger, '~/replan', self._replan_service)
+        self.create_timer(HOUSEKEEPING_PERIOD_S, self._housekeeping, clock=self._steady)
+        self._replan_timer = None
+        self._set_replan_rate(values['replan_rate'])
+
+        self._recording: Optional[RunRecording] = None
+        if values['record']:
+            self._recording = self._open_recording()
+        self._service = PlanningService(
+            SESSION_FACTORY, (self._settings,), on_result=self._on_result,
+            on_coalesced=self._on_coalesced, plan_timeout=values['plan_timeout'],
+            memory_limit_bytes=values['plan_memory_limit'] or None,
+            name='giwc_planner')
+        self.add_on_set_parameters_callback(self._check_parameters)
+        self.add_post_set_parameters_callback(self._apply_parameters)
         self.get_logger().info(
-            f'planner_node ready: frame {self._param("frame_id")!r}, formulation '
-            f'{self._settings.formulation!r}, recording '
-            f'{"to " + self._param("record_dir") if self._param("record") else "off"}')
+            f'planner_node ready: frame {values["frame_id"]!r}, formulation '
+            f'{self._settings.formulation!r}, horizon {self._settings.horizon:g} s, '
+            f'replan_rate {values["replan_rate"]:g} Hz, inputs '
+            f'{self._names[POSES_TOPIC]} + {self._names[DIMS_TOPIC]}, recording '
+            f'{"to " + values["record_dir"] if values["record"] else "off"}')
 
     # ------------------------------------------------------------------ parameters
-    def _param(self, name: str):
-        return self.get_parameter(name).value
+    def _declare(self):
+        for name, (default, descriptor) in declarations().items():
+            if isinstance(default, float) or (isinstance(default, list) and default
+                                              and isinstance(default[0], float)):
+                descriptor.dynamic_typing = True  # 50 as well as 50.0 in a params file
+            self.declare_parameter(name, default, descriptor)
 
-    def _topic(self, topic: str) -> str:
-        return self._param(topic_parameter(topic))
-
-    def _read_settings(self, changes: Dict[str, object]) -> PlannerSettings:
-        values = {item.name: self._param(item.name) for item in fields(PlannerSettings)}
-        values.update(changes)
-        return settings_from_parameters(values)
-
-    def parameters_callback(self, parameters) -> SetParametersResult:
-        """Validate changed parameters; planner ones take effect on the next plan."""
-        changes = {p.name: p.value for p in parameters}
+    def _check_parameters(self, parameters) -> SetParametersResult:
+        """Validate a change of our parameters before it is applied (reason if not)."""
+        changes = {p.name: p.value for p in parameters if p.name in self._values}
+        if not changes:
+            return SetParametersResult(successful=True)
         try:
-            settings = self._read_settings(changes)
-            for name in ('pairing_timeout', 'com_state_timeout'):
-                if name in changes and not float(changes[name]) > 0.0:
-                    raise ParameterError(f'{name} must be > 0 s, got {changes[name]!r}')
-        except (GiwcPlannerError, TypeError, ValueError) as err:
-            self.get_logger().error(f'rejected parameter change {changes}: {err}')
-            return SetParametersResult(successful=False, reason=str(err))
-        with self._lock:
-            self._pending_settings = settings
-            if 'pairing_timeout' in changes:
-                self._pairer.timeout_s = float(changes['pairing_timeout'])
-        self.get_logger().info(f'parameters changed: {changes} (used from the next plan)')
+            for name, value in changes.items():
+                if name in NODE_PARAMETERS:
+                    check_node_parameter(name, value)
+            settings_from_parameters(dict(self._values, **changes))
+        except (GiwcPlannerError, TypeError, ValueError) as error:
+            self.get_logger().error(f'rejected parameter change {changes}: {error}')
+            return SetParametersResult(successful=False, reason=str(error))
         return SetParametersResult(successful=True)
 
-    def _limits(self) -> PlannerSettings:
-        """Return the settings the next plan will use (limits apply to inputs at once)."""
-        with self._lock:
-            return self._pending_settings or self._settings
+    def _apply_parameters(self, parameters):
+        """Apply accepted changes: planner settings from the next plan, node ones at once."""
+        changes = {p.name: p.value for p in parameters if p.name in self._values}
+        if not changes:
+            return
+        self._values.update(changes)
+        settings = settings_from_parameters(self._values)
+        if settings != self._settings:
+            self._settings = settings
+            self._service.set_settings(settings)
+        if 'pairing_timeout' in changes:
+            self._pairer.timeout_s = float(changes['pairing_timeout'])
+        if 'plan_timeout' in changes:
+            self._service.plan_timeout = float(changes['plan_timeout'])
+        if 'replan_rate' in changes:
+            self._set_replan_rate(changes['replan_rate'])
+        if 'record' in changes:
+            if changes['record'] and self._recording is None:
+                self._recording = self._open_recording()
+            elif self._recording is not None:
+                if not changes['record']:
+                    self._recording.end()
+                self._recording.enabled = bool(changes['record'])
+        self.publish_status('ok', 'parameters', f'parameters changed: {changes} (planner '
+                            'settings apply from the next plan)')
+
+    def _open_recording(self, key: Hashable = None) -> Optional[RunRecording]:
+        """Start recording to ``record_dir``; on failure report it and plan without."""
+        try:
+            return RunRecording(self, self._values['record_dir'],
+                                RecordingLimits.from_parameters(self._values),
+                                self._recording_failed)
+        except (GiwcPlannerError, OSError) as error:
+            self._count('recording_errors')
+            self.publish_status('warn', 'recording_error', f'recording failed, planning '
+                                f'continues without it: {error}', key)
+            return None
+
+    def _set_replan_rate(self, rate: float):
+        if self._replan_timer is not None:
+            self.destroy_timer(self._replan_timer)
+            self._replan_timer = None
+        if rate > 0.0:
+            self._replan_timer = self.create_timer(1.0 / rate, self._replan_tick)
 
     # ------------------------------------------------------------------ status
-    def publish_status(self, level: str, event: str, message: str, stamp_ns: int = 0,
-                       recorder: Optional[TopicRecorder] = None, flush: bool = False,
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    def _count(self, name: str, amount: float = 1):
+        with self._lock:
+            self._counts[name] = self._counts.get(name, 0) + amount
+
+    def _callback_done(self, name: str, seconds: float):
+        with self._lock:
+            if seconds > self._callback_max_s.get(name, 0.0):
+                self._callback_max_s[name] = seconds
+            if seconds > SLOW_CALLBACK_S and name not in DELIVERY_CALLBACKS:
+                self._counts['slow_callbacks'] += 1
+
+    def _callback_failed(self, name: str, error: Exception):
+        """Report a callback's unexpected exception; the node goes on."""
+        self._count('callback_errors')
+        self.get_logger().error(f'{name} callback failed (node continues): '
+                                f'{traceback.format_exc()}')
+        try:
+            self.publish_status('error', 'internal_error', f'{name} callback failed: '
+                                f'{type(error).__name__}: {error}', reason='internal_error')
+        except Exception:  # noqa: B902 - reporting must not raise either
+            pass
+
+    def _load_values(self) -> Dict[str, object]:
+        """Return the load counters for status values (coalesced, gaps, pairing, ...)."""
+        with self._lock:
+            values = {key: int(value) for key, value in self._counts.items()}
+            values['callback_max_ms'] = round(1e3 * max(
+                (v for k, v in self._callback_max_s.items() if k not in DELIVERY_CALLBACKS),
+                default=0.0), 3)
+            values['publish_max_ms'] = round(1e3 * max(
+                (v for k, v in self._callback_max_s.items() if k in DELIVERY_CALLBACKS),
+                default=0.0), 3)
+        pairing = self._pairer.counts
+        values.update({f'pairing_{key}': value for key, value in pairing.items()})
+        return values
+
+    def publish_status(self, level: str, event: str, message: str, key: Hashable = None,
+                       stamp_ns: int = 0, log: str = 'info', flush: bool = False,
                        **values):
         """
-        Record, then publish a ``planner_status`` message; log it at a matching level.
+        Publish a status on ``planner_status`` and ``/diagnostics``; record and log it.
 
-        With ``flush``, the run's bag is pushed to disk before the status goes out, so a
-        subscriber that saw the status can rely on the bag holding everything up to it.
+        ``key`` names the sequence bag the status goes into (None: not recorded). With
+        ``flush``, the bag is pushed to disk before the status goes out, so whoever saw the
+        status can rely on the bag holding everything up to it.
         """
-        now_ns = self.get_clock().now().nanoseconds
+        now_ns = self._now_ns()
         values = dict({'event': event, 'sequence_stamp': stamp_ns}, **values)
-        status = make_status(level, message, values, now_ns)
-        self._record(recorder, 'planner_status', status, now_ns, flush)
-        self._output_publishers['planner_status'].publish(status)
-        # One call site per severity: rclpy refuses a call site changing its severity.
+        status = make_status(level, message, values, now_ns, hardware_id='giwc_planner',
+                             name=self.get_fully_qualified_name())
+        data = serialize_message(status)
+        if key is not None and self._recording is not None:
+            self._recording.write(key, self._names['planner_status'],
+                                  TOPICS['planner_status'].type_name, data, now_ns,
+                                  self._output_qos['planner_status'])
+            if flush:
+                self._recording.flush()
+        self._outputs['planner_status'].publish(data)
+        self._diagnostics.publish(data)
         text = f'[{event}] {message}'
-        if level == 'ok':
-            self.get_logger().info(text)
+        # One call site per severity: rclpy refuses a call site changing its severity.
+        if level == 'error':
+            self.get_logger().error(text)
         elif level == 'warn':
             self.get_logger().warning(text)
+        elif log == 'debug':
+            self.get_logger().debug(text)
         else:
-            self.get_logger().error(text)
+            self.get_logger().info(text)
 
-    # ------------------------------------------------------------------ recording
-    def _open_run(self, label: str) -> Optional[TopicRecorder]:
-        if not self._param('record'):
-            return None
-        try:
-            root = self._param('record_dir')
-            os.makedirs(root, exist_ok=True)
-            recorder = TopicRecorder(make_run_directory(root, label))
-        except (OSError, RecordingError) as err:
-            self._recording_failed(err)
-            return None
+    def _throttled(self, kind: str) -> bool:
+        """Return True if a warning of ``kind`` was given less than the throttle ago."""
+        now = time.monotonic()
         with self._lock:
-            self._recorders[id(recorder)] = recorder
-        return recorder
+            if now - self._warned.get(kind, -1e9) < WARNING_THROTTLE_S:
+                return True
+            self._warned[kind] = now
+            return False
 
-    def _record(self, recorder: Optional[TopicRecorder], topic: str, message, log_ns: int,
-                flush: bool = False):
-        if recorder is None:
-            return
-        try:
-            with self._lock:
-                if id(recorder) in self._recorders:
-                    recorder.record(topic, message, log_ns)
-                    if flush:
-                        recorder.flush()
-        except RecordingError as err:
-            self._recording_failed(err)
-
-    def _close_run(self, recorder: Optional[TopicRecorder]):
-        if recorder is None:
-            return
-        with self._lock:
-            self._recorders.pop(id(recorder), None)
-            try:
-                recorder.close()
-            except RecordingError as err:
-                self._recording_failed(err)
-
-    def _recording_failed(self, error: Exception):
-        self._recording_ok = False
-        now_ns = self.get_clock().now().nanoseconds
-        self._output_publishers['planner_status'].publish(make_status(
-            'warn', f'recording failed, planning continues without it: {error}',
-            {'event': 'recording_error'}, now_ns))
-        self.get_logger().warning(f'recording failed, planning continues without it: {error}')
-
-    def close_recordings(self):
-        """Finish every open bag (called on shutdown)."""
-        with self._lock:
-            recorders = list(self._recorders.values())
-            self._recorders.clear()
-        for recorder in recorders:
-            try:
-                recorder.close()
-            except RecordingError as err:
-                self.get_logger().error(f'could not finish {recorder.path}: {err}')
+    def _recording_failed(self, text: str):
+        self._count('recording_errors')
+        if not self._throttled('recording'):
+            self.publish_status('warn', 'recording_error',
+                                f'recording failed, planning continues: {text}')
 
     # ------------------------------------------------------------------ inputs
-    def poses_callback(self, message: PoseArray):
-        """Pair a PoseArray half with its dims by stamp."""
-        stamp_ns = stamp_to_ns(message.header.stamp)
-        receive_ns = self.get_clock().now().nanoseconds
-        pair = self._pairer.add_poses(stamp_ns, (message, receive_ns), time.monotonic())
-        if pair is not None:
-            self._accept(stamp_ns, *pair)
-
-    def dims_callback(self, message: Float64MultiArray):
-        """Pair a dims half with its PoseArray by the stamp in its header slots."""
-        receive_ns = self.get_clock().now().nanoseconds
-        stamp_ns = dims_stamp_ns(message)
-        if stamp_ns is None:
-            try:  # unpairable: say what is wrong with it
-                decode_dims_message(message, self._limits().max_surfaces)
-                reason = 'no valid stamp in its header slots'
-            except GiwcPlannerError as err:
-                reason = str(err)
-            self.publish_status('error', 'rejected',
-                                f'contact_sequence/dims rejected before pairing: {reason} '
-                                '(see msg_defs/ContactSequence.md)', reason='bad_input')
+    def _count_gaps(self, topic: str, info) -> None:
+        """Count messages DDS dropped before the callback (publisher sequence gaps)."""
+        number = info.get('publication_sequence_number', 0) if isinstance(info, dict) else 0
+        if not number:
             return
-        pair = self._pairer.add_dims(stamp_ns, (message, receive_ns), time.monotonic())
-        if pair is not None:
-            self._accept(stamp_ns, *pair)
+        last = self._last_sequence_number.get(topic)
+        self._last_sequence_number[topic] = number
+        if last is not None and number > last + 1:
+            self._count('message_gaps', number - last - 1)
 
-    def com_state_callback(self, message: Odometry):
-        """Keep the latest CoM state (used as start when fresh)."""
-        self._com_state = (message, time.monotonic())
+    def _reject(self, topic: str, data: bytes, log_ns: int, reason: str,
+                stamp_ns: int = 0, event: str = 'rejected'):
+        """Report a rejected input (status, log) and record a bounded excerpt of it."""
+        self._count('inputs_rejected')
+        word = reason.split(':', 1)[0]
+        if self._recording is not None:
+            self._recording.write_rejected(self._names[topic], TOPICS[topic].type_name, data,
+                                           log_ns, reason, stamp_ns or None)
+        self.publish_status('error', event, f'{topic} rejected: {reason} (see '
+                            'msg_defs/ContactSequence.md)', stamp_ns=stamp_ns, reason=word,
+                            topic=self._names[topic], size_bytes=len(data))
 
-    def expiry_timer_callback(self):
-        """Warn about unpaired halves that expired."""
-        for kind, stamp_ns in self._pairer.expire(time.monotonic()):
-            partner = 'dims' if kind == 'poses' else 'poses'
-            self.publish_status('warn', 'expired',
-                                f'{kind} half of sequence {stamp_ns} expired without its '
-                                f'{partner} half', stamp_ns, reason='unpaired')
+    def _read_half(self, topic: str, data: bytes, info, now_ns: int):
+        """Size-check and deserialize a sequence half; return (message, stamp) or None."""
+        self._count_gaps(topic, info)
+        limit = max_serialized_bytes(topic, self._settings.max_surfaces)
+        if len(data) > limit:
+            self._reject(topic, data, now_ns, f'message_too_large: {len(data)} bytes, more '
+                         f'than the {limit} bytes a sequence of max_surfaces '
+                         f'{self._settings.max_surfaces} can take')
+            return None
+        try:
+            message = deserialize_message(data, PoseArray if topic == POSES_TOPIC
+                                          else Float64MultiArray)
+            stamp_ns = stamp_to_ns(message.header.stamp) if topic == POSES_TOPIC \
+                else dims_stamp_ns(message)
+            if stamp_ns is None:  # unpairable: say what is wrong with it
+                decode_dims_message(message, self._settings.max_surfaces)
+                raise EncodingError('bad_input: no valid stamp in the dims header slots')
+        except EncodingError as error:
+            text = str(error)
+            self._reject(topic, data, now_ns, text if ':' in text.split(' ')[0]
+                         else f'bad_input: {text}')
+            return None
+        except Exception as error:  # noqa: B902 - a malformed CDR buffer
+            self._reject(topic, data, now_ns, f'bad_input: not a valid CDR message: {error}')
+            return None
+        return message, stamp_ns
+
+    @timed('contact_sequence')
+    def _poses_callback(self, data: bytes, info=None):
+        self._on_half('poses', POSES_TOPIC, data, info)
+
+    @timed('contact_sequence/dims')
+    def _dims_callback(self, data: bytes, info=None):
+        self._on_half('dims', DIMS_TOPIC, data, info)
+
+    def _on_half(self, kind: str, topic: str, data: bytes, info):
+        now_ns = self._now_ns()
+        read = self._read_half(topic, data, info, now_ns)
+        if read is None:
+            return
+        message, stamp_ns = read
+        item = InputMessage(self._names[topic], TOPICS[topic].type_name, data, now_ns,
+                            self._recording.offered_qos(self._names[topic])
+                            if self._recording is not None else None)
+        result = self._pairer.offer(kind, stamp_ns, (item, message), now_ns * 1e-9)
+        if result.outcome == PAIRED:
+            self._accept(stamp_ns, result.poses, result.dims)
+        elif result.outcome == SUPERSEDED:
+            self._count('superseded')
+            for (half, _), name in ((result.poses, POSES_TOPIC), (result.dims, DIMS_TOPIC)):
+                if self._recording is not None:
+                    self._recording.write_rejected(
+                        half.topic, half.type_name, half.data, half.log_time_ns,
+                        f'superseded: sequence {stamp_ns} completed after the newer '
+                        f'{result.newer_stamp_ns}', stamp_ns)
+            self.publish_status('warn', 'superseded', f'sequence {stamp_ns} completed after '
+                                f'the newer sequence {result.newer_stamp_ns}: not planned',
+                                stamp_ns=stamp_ns, reason='superseded')
 
     def _accept(self, stamp_ns: int, poses_item, dims_item):
-        (poses, poses_ns), (dims, dims_ns) = poses_item, dims_item
-        messages = [('contact_sequence', poses, poses_ns),
-                    ('contact_sequence/dims', dims, dims_ns)]
-        recorder = self._open_run(f'seq_{stamp_ns}')
-        for topic, message, log_ns in messages:
-            self._record(recorder, topic, message, log_ns)
+        (poses, poses_message), (dims, dims_message) = poses_item, dims_item
+        settings = self._settings
+        if self._values['record'] and self._recording is None:
+            self._recording = self._open_recording()  # retried: the disk may be back
         try:
             sequence = decode_sequence_messages(
-                poses, dims, max_surfaces=self._limits().max_surfaces,
-                expected_frame=self._param('frame_id'), name=f'seq_{stamp_ns}')
-        except GiwcPlannerError as err:
-            self.publish_status('error', 'rejected', f'sequence {stamp_ns} rejected: {err}',
-                                stamp_ns, recorder, reason=failure_status(err))
-            self._close_run(recorder)
+                poses_message, dims_message, max_surfaces=settings.max_surfaces,
+                expected_frame=self._values['frame_id'], name=f'seq_{stamp_ns}')
+            compute_stance_schedule(sequence, settings.dt, settings.allow_flight,
+                                    settings.max_steps)
+        except GiwcPlannerError as error:
+            self._count('sequences_rejected')
+            reason = failure_status(error)
+            if self._recording is not None:
+                for item in sorted((poses, dims), key=lambda m: m.log_time_ns):
+                    self._recording.write_rejected(item.topic, item.type_name, item.data,
+                                                   item.log_time_ns, f'{reason}: {error}',
+                                                   stamp_ns)
+            self.publish_status('error', 'rejected', f'sequence {stamp_ns} rejected: {error}',
+                                stamp_ns=stamp_ns, reason=reason)
             return
-        job = PlanJob(sequence, stamp_ns, messages, recorder)
-        self.publish_status('ok', 'accepted',
-                            f'sequence {stamp_ns} accepted: {len(sequence.phases)} surfaces, '
-                            f'{sequence.duration:.2f} s', stamp_ns, recorder, flush=True,
-                            surfaces=len(sequence.phases))
-        self.worker.submit(job)
+        key = (stamp_ns, zlib.crc32(dims.data, zlib.crc32(poses.data)))
+        self._sequence = AcceptedSequence(key, stamp_ns, sequence, (poses, dims))
+        self._count('sequences_accepted')
+        if self._recording is not None:
+            self._recording.begin(key, f'seq_{stamp_ns}', (poses, dims))
+        self.publish_status('ok', 'accepted', f'sequence {stamp_ns} accepted: '
+                            f'{len(sequence.phases)} surfaces, {sequence.duration:.2f} s',
+                            key, stamp_ns, flush=True, surfaces=len(sequence.phases))
+        self._submit('sequence')
 
-    def replan_callback(self, request, response):
-        """Re-plan the last accepted sequence (``~/replan``)."""
-        job = self._last_job
-        if job is None:
+    @timed('com_state')
+    def _com_state_callback(self, data: bytes, info=None):
+        now_ns = self._now_ns()
+        self._count_gaps('com_state', info)
+        try:
+            if len(data) > MAX_ODOMETRY_BYTES:
+                raise EncodingError(f'message_too_large: {len(data)} bytes > '
+                                    f'{MAX_ODOMETRY_BYTES}')
+            try:
+                odometry = deserialize_message(data, Odometry)
+            except Exception as error:  # noqa: B902 - a malformed CDR buffer
+                raise EncodingError(f'bad_input: not a valid CDR message: {error}')
+            pose, twist = odometry.pose.pose, odometry.twist.twist.linear
+            state = make_com_state(
+                stamp_to_ns(odometry.header.stamp), now_ns, odometry.header.frame_id,
+                odometry.child_frame_id,
+                (pose.position.x, pose.position.y, pose.position.z),
+                (pose.orientation.x, pose.orientation.y, pose.orientation.z,
+                 pose.orientation.w), (twist.x, twist.y, twist.z),
+                self._values['frame_id'])
+        except EncodingError as error:
+            self._count('states_ignored')
+            if not self._throttled('bad_state'):
+                text = str(error)
+                word = text.split(':', 1)[0] if ':' in text.split(' ')[0] else 'bad_state'
+                if self._recording is not None:
+                    self._recording.write_rejected(self._names['com_state'],
+                                                   TOPICS['com_state'].type_name, data,
+                                                   now_ns, text)
+                self.publish_status('warn', 'state_ignored', f'com_state ignored: {text}',
+                                    reason=word)
+            return
+        self._state = state
+        self._state_input = InputMessage(self._names['com_state'],
+                                         TOPICS['com_state'].type_name, data, now_ns)
+
+    # ------------------------------------------------------------------ triggers
+    def _fresh_state(self, now_ns: int):
+        """Return ``(state, input)`` if the latest com_state is fresh, else a reason."""
+        state, item = self._state, self._state_input
+        reason = staleness(state, now_ns, self._values['com_state_timeout'])
+        if reason is not None:
+            return None, reason
+        return (state, item), None
+
+    def _submit(self, trigger: str) -> Optional[str]:
+        """Queue a plan of the current sequence; return a description of its start."""
+        accepted = self._sequence
+        if accepted is None:
+            return None
+        now_ns = self._now_ns()
+        if self._recording is not None:  # reopen the sequence's bag if it was finished
+            self._recording.begin(accepted.key, f'seq_{accepted.stamp_ns}', accepted.inputs)
+        fresh, reason = self._fresh_state(now_ns)
+        lead = self._values['replan_lead']
+        stamp_s = accepted.stamp_ns * 1e-9
+        if fresh is not None:
+            state, item = fresh
+            request = PlanRequest(accepted.key, accepted.sequence, stamp_s,
+                                  state.stamp_ns * 1e-9, state.position, state.velocity,
+                                  lead + max(now_ns - state.stamp_ns, 0) * 1e-9)
+            if self._recording is not None:
+                self._recording.write(accepted.key, item.topic, item.type_name, item.data,
+                                      item.log_time_ns,
+                                      self._recording.offered_qos(item.topic))
+            start = f'com_state at {state.stamp_ns * 1e-9 - stamp_s:.3f} s'
+        elif trigger == 'sequence':
+            request = PlanRequest(accepted.key, accepted.sequence, stamp_s)
+            start = 'the sequence start'
+        else:
+            request = PlanRequest(accepted.key, accepted.sequence, stamp_s, now_ns * 1e-9,
+                                  lead_s=lead)
+            start = f'the current plan at {now_ns * 1e-9 - stamp_s:.3f} s ({reason})'
+        context = JobContext(trigger, accepted.key, accepted.stamp_ns, accepted.sequence,
+                             time.monotonic(), fresh is not None)
+        with self._lock:
+            self._outstanding += 1
+            self._last_activity = time.monotonic()
+        self._service.submit('run', (request,), key=accepted.key, context=context)
+        return start
+
+    def _job_done(self):
+        with self._lock:
+            self._outstanding -= 1
+            self._last_activity = time.monotonic()
+
+    @timed('replan_timer')
+    def _replan_tick(self):
+        accepted = self._sequence
+        if accepted is None:
+            return
+        now_ns = self._now_ns()
+        if now_ns >= accepted.end_ns:
+            return
+        fresh, reason = self._fresh_state(now_ns)
+        if fresh is None:
+            self._count('states_stale')
+            if not self._throttled('stale_state'):
+                self.publish_status('warn', 'state_stale', f'periodic re-plan skipped: '
+                                    f'{reason}', stamp_ns=accepted.stamp_ns,
+                                    reason='stale_state')
+            return
+        self._submit('timer')
+
+    @timed('replan_service')
+    def _replan_service(self, request, response):
+        """``~/replan``: re-plan the last accepted sequence from now."""
+        accepted = self._sequence
+        if accepted is None:
             response.success = False
             response.message = 'no sequence has been accepted yet'
             return response
-        recorder = self._open_run(f'replan_{job.stamp_ns}')
-        for topic, message, log_ns in job.messages:
-            self._record(recorder, topic, message, log_ns)
-        self.worker.submit(PlanJob(job.sequence, job.stamp_ns, job.messages, recorder,
-                                   reason='replan request'))
+        start = self._submit('service')
         response.success = True
-        response.message = f'replanning sequence {job.stamp_ns}'
+        response.message = f'replanning sequence {accepted.stamp_ns} from {start}'
         return response
 
-    # ------------------------------------------------------------------ planning
-    def _fresh_start(self, recorder: Optional[TopicRecorder]):
-        state = self._com_state
-        if state is None:
-            return None, None
-        message, received = state
-        if time.monotonic() - received > self._param('com_state_timeout'):
-            return None, None
-        if message.header.frame_id not in ('', self._param('frame_id')):
-            self.get_logger().warning(
-                f'com_state in frame {message.header.frame_id!r}, not the planning frame '
-                f'{self._param("frame_id")!r}: ignored')
-            return None, None
-        position = message.pose.pose.position
-        velocity = message.twist.twist.linear
-        self._record(recorder, 'com_state', message, self.get_clock().now().nanoseconds)
-        return (np.array([position.x, position.y, position.z]),
-                np.array([velocity.x, velocity.y, velocity.z]))
+    # ------------------------------------------------------------------ results
+    @timed('coalesced')
+    def _on_coalesced(self, result: JobResult):
+        """Count a waiting job replaced by a newer one (the service's delivery thread)."""
+        self._job_done()
+        self._count('coalesced')
+        context: JobContext = result.context
+        current = self._sequence
+        if context.trigger == 'sequence' and (current is None or current.key != context.key):
+            self.publish_status('warn', 'superseded', f'sequence {context.stamp_ns} replaced '
+                                'by a newer one before it was planned', context.key,
+                                context.stamp_ns, reason='superseded')
 
-    def _plan_job(self, job: PlanJob, generation: int):
-        with self._lock:
-            if self._pending_settings is not None:
-                self._settings, self._pending_settings = self._pending_settings, None
-                self.planner.set_settings(self._settings)
-        self._last_job = job
-        start, start_velocity = self._fresh_start(job.recorder)
-        begin = time.perf_counter()
-        try:
-            plan = self.planner.plan(job.sequence, start=start, start_velocity=start_velocity)
-        except GiwcPlannerError as err:
-            self.publish_status('error', 'failed', f'sequence {job.stamp_ns}: no plan: {err}',
-                                job.stamp_ns, job.recorder, reason=failure_status(err),
-                                **_failure_values(err))
-            self._close_run(job.recorder)
+    @timed('result')
+    def _on_result(self, result: JobResult):
+        """Publish a plan or report its failure (the service's delivery thread)."""
+        self._job_done()
+        context: JobContext = result.context
+        latency_ms = round(1e3 * (time.monotonic() - context.submitted), 3)
+        if not result.ok:
+            self._count('failures')
+            word = result.status
+            values = _failure_values(result.error) if result.error is not None else {}
+            self._last_outcome = ('error', f'{word}: {result.message}')
+            if context.trigger == 'timer' and self._throttled('replan_failed'):
+                return
+            self.publish_status('error', 'failed', f'sequence {context.stamp_ns}: no plan '
+                                f'({context.trigger}): {word}: {result.message}', context.key,
+                                context.stamp_ns, reason=word, trigger=context.trigger,
+                                latency_ms=latency_ms, **values, **self._load_values())
             return
-        if self.worker.is_superseded(generation):
-            self.publish_status('warn', 'superseded',
-                                f'sequence {job.stamp_ns}: plan dropped, a newer sequence '
-                                'arrived during the solve', job.stamp_ns, job.recorder)
-            self._close_run(job.recorder)
+        reply = result.value
+        current = self._sequence
+        if current is None or current.key != reply.key:
+            self._count('superseded')
+            self.publish_status('warn', 'superseded', f'sequence {context.stamp_ns}: plan '
+                                'dropped, a newer sequence was accepted meanwhile',
+                                context.key, context.stamp_ns, reason='superseded')
             return
-        now_ns = self.get_clock().now().nanoseconds
-        frame = self._param('frame_id')
-        outputs = dict(plan_to_messages(plan, job.sequence, frame, now_ns))
-        for topic, message in outputs.items():
-            self._output_publishers[topic].publish(message)
-            self._record(job.recorder, topic, message, now_ns)
+        plan = reply.plan
+        start_ns = context.stamp_ns + int(round(plan.start_time_s * 1e9))
+        frame = self._values['frame_id']
+        now_ns = self._now_ns()
+        for topic, message in plan_to_messages(plan, context.sequence, frame, start_ns):
+            data = serialize_message(message)
+            self._outputs[topic].publish(data)
+            if self._recording is not None:
+                self._recording.write(context.key, self._names[topic], TOPICS[topic].type_name,
+                                      data, now_ns, self._output_qos[topic])
+        replan = reply.kind == 'replan'
+        self._count('replans' if replan else 'plans')
+        self._last_outcome = ('ok', f'{reply.kind} of sequence {context.stamp_ns}')
+        event = 'replanned' if replan else 'planned'
         self.publish_status(
-            'ok', 'planned', f'sequence {job.stamp_ns}: planned {plan.num_steps} steps in '
-            f'{time.perf_counter() - begin:.3f} s ({job.reason}'
-            f'{", from com_state" if start is not None else ""})', job.stamp_ns, job.recorder,
-            plan_time_s=f'{time.perf_counter() - begin:.6f}', **messages.plan_summary(plan))
-        self._close_run(job.recorder)
+            'ok', event, f'sequence {context.stamp_ns}: {reply.kind} of {plan.num_steps} '
+            f'steps from t = {plan.start_time_s:.3f} s ({context.trigger}'
+            f'{", from com_state" if context.from_state else ""}) in '
+            f'{result.run_time_s * 1e3:.1f} ms', context.key, context.stamp_ns,
+            log='debug' if replan else 'info', kind=reply.kind, trigger=context.trigger,
+            start_time_s=f'{plan.start_time_s:.6f}', plan_stamp=start_ns,
+            terminal=plan.terminal, plan_time_s=f'{result.run_time_s:.6f}',
+            latency_ms=latency_ms, **messages.plan_summary(plan), **self._load_values())
 
-    def _drop_job(self, job: PlanJob, generation: int):
-        self.publish_status('warn', 'coalesced', f'sequence {job.stamp_ns} replaced by a '
-                            'newer one before planning', job.stamp_ns, job.recorder)
-        self._close_run(job.recorder)
+    # ------------------------------------------------------------------ housekeeping
+    @timed('housekeeping')
+    def _housekeeping(self):
+        now_ns = self._now_ns()
+        for kind, stamp_ns in self._pairer.expire(now_ns * 1e-9):
+            partner = 'dims' if kind == 'poses' else 'poses'
+            self.publish_status('warn', 'expired', f'{kind} half of sequence {stamp_ns} '
+                                f'expired without its {partner} half within pairing_timeout '
+                                f'{self._pairer.timeout_s:g} s', stamp_ns=stamp_ns,
+                                reason='unpaired')
+        now = time.monotonic()
+        recording = self._recording
+        if recording is not None and recording.key is not None:
+            with self._lock:
+                idle = self._outstanding == 0 and now - self._last_activity > BAG_IDLE_S
+            if idle:
+                recording.end()
+        period = self._values['diagnostics_period']
+        if period > 0.0 and now >= self._next_summary:
+            self._next_summary = now + period
+            self._publish_summary(now_ns)
 
-    def _job_crashed(self, job: PlanJob, generation: int, error: BaseException):
-        self.publish_status('error', 'failed', f'sequence {job.stamp_ns}: internal error '
-                            f'{type(error).__name__}: {error}', job.stamp_ns, job.recorder,
-                            reason='internal_error')
-        self._close_run(job.recorder)
+    def _publish_summary(self, now_ns: int):
+        """Publish the periodic summary on ``/diagnostics`` (not recorded)."""
+        level, text = self._last_outcome
+        stats = self._service.stats()
+        values = self._load_values()
+        values.update(planning_process_pid=stats.child_pid or '',
+                      planning_process_restarts=stats.restarts,
+                      planning_process_rss_bytes=stats.child_rss_bytes or 0,
+                      busy=stats.busy, pending=stats.pending,
+                      sequence_stamp=self._sequence.stamp_ns if self._sequence else 0)
+        self._diagnostics.publish(make_status(level, f'summary: {text}', values, now_ns,
+                                              hardware_id='giwc_planner',
+                                              name=self.get_fully_qualified_name()))
+
+    def shutdown(self, timeout: float = 2.0):
+        """Stop the planning process and finish the open bag."""
+        self._service.shutdown(timeout)
+        if self._recording is not None:
+            self._recording.close()
 
 
-def _failure_values(error: GiwcPlannerError) -> Dict[str, object]:
+def _failure_values(error: BaseException) -> Dict[str, object]:
     """Return status key/values locating a failure (stance, step, constraint family)."""
     values = {}
     if hasattr(error, 'stance_index'):
@@ -406,27 +727,32 @@ def _failure_values(error: GiwcPlannerError) -> Dict[str, object]:
 
 
 def main(args=None):
-    """Run planner_node until Ctrl-C or SIGTERM; always finish the recordings."""
-    rclpy.init(args=args)
+    """Run planner_node until Ctrl-C or SIGTERM (exit 0); bad parameters exit 2."""
+    try:
+        rclpy.init(args=args)
+    except Exception as error:  # noqa: B902 - rcl's parse errors (params file, arguments)
+        print(f'planner_node: error: {str(error).splitlines()[0] if str(error) else error}',
+              file=sys.stderr)
+        sys.exit(2)
     node = None
+    code = 0
     try:
         node = PlannerNode()
-        # Callbacks only convert and queue (plans run on the node's worker thread), so one
-        # executor thread suffices; with rclpy's MultiThreadedExecutor, messages arriving
-        # back to back waited up to a second for their callback.
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         executor.spin()
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ExternalShutdownException:
-        sys.exit(1)
+    except (ParameterError, ParameterException, InvalidParameterTypeException,
+            InvalidParameterValueException) as error:
+        print(f'planner_node: error: bad parameter: {error}', file=sys.stderr)
+        code = 2
     finally:
         if node is not None:
-            node.worker.stop()
-            node.close_recordings()
+            node.shutdown()
             node.destroy_node()
         rclpy.try_shutdown()
+    sys.exit(code)
 
 
 if __name__ == '__main__':

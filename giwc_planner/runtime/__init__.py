@@ -18,14 +18,12 @@ Running plans for the node, off its threads and outside its process.
 :class:`PlanningService` (``service.py``) runs plans in a supervised child process
 (``child.py``, driven through ``process.py`` and ``supervision.py``): newest job first,
 with a wall-time limit, memory limits and crash recovery; results are :class:`JobResult`
-(``results.py``). :class:`LatestJobWorker` (``worker.py``) is the former in-process thread
-worker, kept until the node has moved to the service.
+(``results.py``).
 """
 
 from .results import JobResult, PlanningProcessError, ServiceStats
 from .service import (DEFAULT_FACTORY, DEFAULT_MEMORY_LIMIT_BYTES, DEFAULT_PLAN_TIMEOUT_S,
                       DEFAULT_RSS_LIMIT_BYTES, PlanningService)
-from .worker import LatestJobWorker
 
 __all__ = [
     'DEFAULT_FACTORY',
@@ -33,7 +31,6 @@ __all__ = [
     'DEFAULT_PLAN_TIMEOUT_S',
     'DEFAULT_RSS_LIMIT_BYTES',
     'JobResult',
-    'LatestJobWorker',
     'PlanningProcessError',
     'PlanningService',
     'ServiceStats',

@@ -24,9 +24,9 @@ what was sent and received, readable by both
 
 from pathlib import Path
 
+from giwc_planner.formats.topics import TOPICS
 from giwc_planner.geometry.schedule import compute_stance_schedule
 from giwc_planner.ros.messages import decode_sequence_messages
-from giwc_planner.formats.topics import TOPICS
 from giwc_planner.ros.plan_messages import trajectory_to_arrays
 from giwc_planner.verify.contact_forces import check_trajectory
 from mcap.reader import make_reader
@@ -177,8 +177,11 @@ def test_recording_read_by_rosbags(node, runs, bag):
         assert connection.digest == typestore.hash_rihs01(type_name)
         profiles = connection.ext.offered_qos_profiles
         assert len(profiles) == 1 and profiles[0].reliability.name == 'RELIABLE'
-        expected = ('TRANSIENT_LOCAL', 1) if qos.transient_local else ('VOLATILE', 10)
-        assert (profiles[0].durability.name, profiles[0].depth) == expected
+        if TOPICS[topic[1:]].output:  # what the node offers
+            expected = ('TRANSIENT_LOCAL', 1) if qos.transient_local else ('VOLATILE', 10)
+        else:  # the input's publisher, as the ROS graph reports it: no history depth
+            expected = ('VOLATILE', 0)
+        assert (profiles[0].durability.name, profiles[0].depth) == expected, topic
     assert_same_inputs(messages['/contact_sequence'][0], messages['/contact_sequence/dims'][0],
                        sent)
     assert_same_path(messages['/com_path'][-1], path)

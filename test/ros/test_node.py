@@ -29,7 +29,7 @@ from giwc_planner.formats.encoding import HEADER_SIZE, SLOT_MAGIC, SLOT_VERSION
 from giwc_planner.formats.scenarios import load_scenario
 from giwc_planner.geometry.contact import ContactSurface
 from giwc_planner.geometry.schedule import ContactPhase, ContactSequence
-from giwc_planner.ros.messages import encode_sequence_messages, ns_to_stamp
+from giwc_planner.ros.messages import encode_sequence_messages, ns_to_stamp, stamp_to_ns
 from mcap.reader import make_reader
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -294,16 +294,26 @@ def test_parameter_change_applies_to_next_plan(client):
 
 
 def test_replan_service_resolves_last_sequence(client, node):
-    """The ~/replan service plans the last sequence again (a new status, same stamp)."""
+    """~/replan re-plans the last sequence from now: a later start, the same motion."""
     stamp_ns, _, first_path, _ = plan_scenario(client, 'box')
     response = client.call_replan()
     assert response.success and str(stamp_ns) in response.message
     status, path, _ = client.wait_plan(stamp_ns, count=2)
-    assert 'replan request' in status['message']
-    assert len(path.poses) == len(first_path.poses)
-    np.testing.assert_allclose([xyz(p.pose.position) for p in path.poses],
-                               [xyz(p.pose.position) for p in first_path.poses], atol=1e-4)
-    assert len(node.run_directories(f'replan_{stamp_ns}_')) == 1
+    assert status['event'] == 'replanned' and status['trigger'] == 'service', status
+    start_time = float(status['start_time_s'])
+    assert start_time > 0.0 and int(status['plan_stamp']) == stamp_ns + round(start_time * 1e9)
+    offset = round(start_time / 0.1)
+    assert stamp_to_ns(path.header.stamp) == int(status['plan_stamp'])
+    assert len(path.poses) == len(first_path.poses) - offset
+    # Without a fresh com_state it starts from the first plan's state at that time and
+    # ends at the same goal (re-optimized over what is left: not the same path).
+    np.testing.assert_allclose(xyz(path.poses[0].pose.position),
+                               xyz(first_path.poses[offset].pose.position), atol=1e-6)
+    np.testing.assert_allclose(xyz(path.poses[-1].pose.position),
+                               xyz(first_path.poses[-1].pose.position), atol=1e-6)
+    (bag_dir,) = node.run_directories(f'seq_{stamp_ns}_')  # one bag per sequence
+    assert wait_for_bag(bag_dir)
+    assert len([m for topic, m, _ in read_bag(bag_dir) if topic == 'com_path']) == 2
 
 
 def tilted_sequence():

@@ -139,13 +139,18 @@ def test_unwritable_recording_is_reported_and_planning_goes_on(node_and_client):
 
 
 def test_solver_failure_does_not_kill_the_node(node_and_client):
-    """An IPOPT error (unknown linear solver) is a 'failed' status; the node plans after it."""
+    """A linear solver this IPOPT lacks is refused; an IPOPT failure is 'failed'; plans go on."""
     node, client = node_and_client
-    client.set_parameters({'linear_solver': 'no_such_solver'})
-    stamp_ns, _ = _send(client, 'stairs')
-    status = client.wait_status(stamp_ns, ['failed', 'planned'], 60.0)
-    assert status['event'] == 'failed' and status['reason'] == 'solver_error', status
-    client.set_parameters({'linear_solver': 'mumps'})
+    (refused,) = client.set_parameters({'linear_solver': 'ma97'})
+    assert not refused.successful and 'linear_solver' in refused.reason, refused
+    assert 'mumps' in refused.reason  # it names the solvers that load here
+    client.set_parameters({'max_iter': 1})
+    try:
+        stamp_ns, _ = _send(client, 'stairs')
+        status = client.wait_status(stamp_ns, ['failed', 'planned'], 60.0)
+        assert status['event'] == 'failed' and status['reason'] == 'max_iterations', status
+    finally:
+        client.set_parameters({'max_iter': 500})
     stamp_ns, _ = _send(client, 'stairs')
     status, _, _ = client.wait_plan(stamp_ns, 60.0)
     assert node.is_running()
