@@ -44,8 +44,14 @@ from .plan import Plan
 from .settings import DEFAULTS, PlannerSettings
 from .verify.contact_forces import check_plan
 
-#: Problem structures kept (each holds a compiled IPOPT problem).
+#: Problem structures kept at most (each holds a compiled IPOPT problem).
 STRUCTURE_CAPACITY = 8
+#: Bound of the structures kept, in estimated bytes (:data:`STRUCTURE_BYTES_PER_ROW` per
+#: variable and constraint): the least recently used go first, the one in use stays.
+STRUCTURE_BUDGET_BYTES = 512 * 1024 ** 2
+#: Memory of a structure per variable and per constraint [bytes]: measured 0.3-6 kB (its
+#: CasADi expressions, IPOPT's sparse matrices and the MUMPS factors), 4 kB kept.
+STRUCTURE_BYTES_PER_ROW = 4096
 #: Largest relative distance of the goal's static wrench to the final stance's cone.
 GOAL_TOLERANCE = 1e-6
 #: Stances whose static feasibility is remembered.
@@ -229,20 +235,28 @@ class Planner:
             structure = OcpStructure(num_steps, formulation, shape, velocity_axis,
                                      self.settings)
             self._structures[key] = structure
-            while len(self._structures) > STRUCTURE_CAPACITY:
+            while len(self._structures) > 1 and (
+                    len(self._structures) > STRUCTURE_CAPACITY
+                    or self.structure_bytes() > STRUCTURE_BUDGET_BYTES):
                 old_key, _ = self._structures.popitem(last=False)
                 self._warm.pop(old_key, None)
         else:
             self._structures.move_to_end(key)
         return structure
 
+    def structure_bytes(self) -> int:
+        """Return the estimated memory of the cached structures [bytes]."""
+        return sum(STRUCTURE_BYTES_PER_ROW * (structure.num_x + structure.num_g)
+                   for structure in self._structures.values())
+
     def get_structure(self, num_steps: int, formulation: Formulation,
                       shape: Shape) -> OcpStructure:
         """
         Return the problem of a shape from the structure cache, building it on first use.
 
-        The cache holds :data:`STRUCTURE_CAPACITY` problems (least recently used out); the
-        re-planner of :mod:`giwc_planner.online` builds its windows through it.
+        The cache holds at most :data:`STRUCTURE_CAPACITY` problems and
+        :data:`STRUCTURE_BUDGET_BYTES` of them (least recently used out); the re-planner
+        of :mod:`giwc_planner.online` builds its windows through it.
         """
         return self._get_structure(num_steps, formulation, shape)
 

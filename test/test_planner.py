@@ -387,3 +387,19 @@ def test_every_plan_is_checked_and_a_failing_one_is_not_returned(monkeypatch):
     unchecked = Planner(DEFAULTS.with_overrides(dict(scenario.planner_overrides,
                                                      verify=False)))
     assert math.isnan(unchecked.plan(tight).verification)
+
+
+def test_structure_cache_is_bounded_in_bytes(monkeypatch):
+    """Past the byte budget the least recently used problems go; the one in use stays."""
+    import giwc_planner.planner as planner_module
+    planner = Planner(DEFAULTS)
+    first = planner.plan(load_scenario('flat_straight').sequence)
+    planner.plan(load_scenario('box').sequence)
+    assert len(planner._structures) == 2 and planner.structure_bytes() > 0
+    monkeypatch.setattr(planner_module, 'STRUCTURE_BUDGET_BYTES', 0)
+    planner.plan(load_scenario('wall_climb').sequence)  # a new shape: the others go
+    (kept,) = planner._structures.values()
+    assert planner.structure_bytes() == planner_module.STRUCTURE_BYTES_PER_ROW * (
+        kept.num_x + kept.num_g)
+    again = planner.plan(load_scenario('flat_straight').sequence)  # rebuilt: the same plan
+    np.testing.assert_allclose(again.positions, first.positions, atol=1e-6)
