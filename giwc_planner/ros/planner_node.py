@@ -39,6 +39,7 @@ This module holds no math.
 
 from dataclasses import dataclass
 import functools
+import signal
 import sys
 import threading
 import time
@@ -91,6 +92,8 @@ SLOW_CALLBACK_S = 0.05
 #: Callbacks of the planning service's delivery thread (not executor callbacks: they may
 #: take longer than SLOW_CALLBACK_S without delaying any input).
 DELIVERY_CALLBACKS = ('result', 'coalesced')
+#: Unpaired halves reported one by one per housekeeping pass; the rest in one status.
+EXPIRED_REPORTS = 4
 #: Halves of different sequences waiting at once (per kind).
 PAIRING_CAPACITY = 8
 #: A sequence's bag is finished once no plan of it has been queued or running for this
@@ -156,7 +159,8 @@ class PlannerNode(Node):
         self._settings = settings_from_parameters(values)
         self._lock = threading.Lock()
         self._counts: Dict[str, float] = dict.fromkeys((
-            'sequences_accepted', 'sequences_rejected', 'inputs_rejected', 'plans',
+            'halves_received', 'sequences_accepted', 'sequences_rejected', 'inputs_rejected',
+            'plans',
             'replans', 'failures', 'superseded', 'coalesced', 'message_gaps',
             'states_ignored', 'states_stale', 'slow_callbacks', 'callback_errors',
             'recording_errors'), 0)
@@ -298,8 +302,12 @@ class PlannerNode(Node):
         with self._lock:
             if seconds > self._callback_max_s.get(name, 0.0):
                 self._callback_max_s[name] = seconds
-            if seconds > SLOW_CALLBACK_S and name not in DELIVERY_CALLBACKS:
+            slow = seconds > SLOW_CALLBACK_S and name not in DELIVERY_CALLBACKS
+            if slow:
                 self._counts['slow_callbacks'] += 1
+        if slow:
+            self.get_logger().warning(f'{name} callback took {seconds * 1e3:.1f} ms',
+                                      throttle_duration_sec=WARNING_THROTTLE_S)
 
     def _callback_failed(self, name: str, error: Exception):
         """Report a callback's unexpected exception; the node goes on."""
@@ -377,7 +385,13 @@ class PlannerNode(Node):
 
     # ------------------------------------------------------------------ inputs
     def _count_gaps(self, topic: str, info) -> None:
-        """Count messages DDS dropped before the callback (publisher sequence gaps)."""
+        """
+        Count messages lost before the callback: gaps in the publisher's sequence numbers.
+
+        rclpy passes the message info because the callbacks take two arguments. With
+        several publishers on a topic the numbers interleave; a number going back starts
+        the count again, so the count is a lower bound of what one publisher lost.
+        """
         number = info.get('publication_sequence_number', 0) if isinstance(info, dict) else 0
         if not number:
             return
@@ -426,15 +440,16 @@ class PlannerNode(Node):
         return message, stamp_ns
 
     @timed('contact_sequence')
-    def _poses_callback(self, data: bytes, info=None):
+    def _poses_callback(self, data: bytes, info: dict):
         self._on_half('poses', POSES_TOPIC, data, info)
 
     @timed('contact_sequence/dims')
-    def _dims_callback(self, data: bytes, info=None):
+    def _dims_callback(self, data: bytes, info: dict):
         self._on_half('dims', DIMS_TOPIC, data, info)
 
     def _on_half(self, kind: str, topic: str, data: bytes, info):
         now_ns = self._now_ns()
+        self._count('halves_received')
         read = self._read_half(topic, data, info, now_ns)
         if read is None:
             return
@@ -490,7 +505,7 @@ class PlannerNode(Node):
         self._submit('sequence')
 
     @timed('com_state')
-    def _com_state_callback(self, data: bytes, info=None):
+    def _com_state_callback(self, data: bytes, info: dict):
         now_ns = self._now_ns()
         self._count_gaps('com_state', info)
         try:
@@ -673,12 +688,17 @@ class PlannerNode(Node):
     @timed('housekeeping')
     def _housekeeping(self):
         now_ns = self._now_ns()
-        for kind, stamp_ns in self._pairer.expire(now_ns * 1e-9):
+        dropped = self._pairer.expire(now_ns * 1e-9)
+        for kind, stamp_ns in dropped[:EXPIRED_REPORTS]:
             partner = 'dims' if kind == 'poses' else 'poses'
             self.publish_status('warn', 'expired', f'{kind} half of sequence {stamp_ns} '
                                 f'expired without its {partner} half within pairing_timeout '
-                                f'{self._pairer.timeout_s:g} s', stamp_ns=stamp_ns,
-                                reason='unpaired')
+                                f'{self._pairer.timeout_s:g} s (or was dropped for newer '
+                                'ones)', stamp_ns=stamp_ns, reason='unpaired')
+        if len(dropped) > EXPIRED_REPORTS:
+            self.publish_status('warn', 'expired', f'{len(dropped) - EXPIRED_REPORTS} more '
+                                'unpaired halves expired or were dropped (see pairing_* '
+                                'counts)', reason='unpaired', count=len(dropped) - EXPIRED_REPORTS)
         now = time.monotonic()
         recording = self._recording
         if recording is not None and recording.key is not None:
@@ -728,6 +748,10 @@ def _failure_values(error: BaseException) -> Dict[str, object]:
 
 def main(args=None):
     """Run planner_node until Ctrl-C or SIGTERM (exit 0); bad parameters exit 2."""
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        # Inherited ignored (a background job of a script): a ROS node stops on SIGINT,
+        # which is what ros2 launch sends it.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         rclpy.init(args=args)
     except Exception as error:  # noqa: B902 - rcl's parse errors (params file, arguments)
@@ -747,6 +771,9 @@ def main(args=None):
             InvalidParameterValueException) as error:
         print(f'planner_node: error: bad parameter: {error}', file=sys.stderr)
         code = 2
+    except Exception:  # noqa: B902 - rcl raises from the wait set once SIGTERM shut it down
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.shutdown()

@@ -89,7 +89,7 @@ def test_signal_during_solve_finishes_every_bag(node_and_client, signum):
     long_stamp, _ = _send(client, 'oblique')
     client.wait_status(long_stamp, ['accepted'], 30.0)
     node.send_signal(signum)
-    assert node.wait(20.0) is not None, 'node did not exit after the signal'
+    assert node.wait(20.0) == 0, f'node did not exit 0 after the signal: {node.log_text()}'
     runs = node.run_directories('seq_')
     assert len(runs) == 2
     for run in runs:
