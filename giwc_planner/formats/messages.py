@@ -39,6 +39,7 @@ import numpy as np
 from .encoding import encode_dims
 from .pose_arrays import sequence_to_pose_arrays
 from .stamps import split_stamp
+from .topics import PLAN_TOPICS
 from ..exceptions import EncodingError
 from ..geometry.rotations import quaternion_from_rotation
 from ..geometry.schedule import ContactSequence
@@ -260,9 +261,15 @@ def plan_summary(plan: Plan) -> Dict[str, object]:
     }
 
 
-def plan_messages(plan: Plan, sequence: ContactSequence, frame_id: str,
-                  stamp_ns: int) -> List[Tuple[str, Dict]]:
-    """Return ``(topic, message)`` of every plan output, in publishing order."""
-    return [('com_path', path(plan, frame_id, stamp_ns)),
-            ('com_trajectory', trajectory(plan, frame_id, stamp_ns)),
-            ('contact_markers', markers(plan, sequence, frame_id, stamp_ns))]
+def plan_messages(plan: Plan, sequence: ContactSequence, frame_id: str, stamp_ns: int,
+                  topics: Sequence[str] = PLAN_TOPICS) -> List[Tuple[str, Dict]]:
+    """
+    Return ``(topic, message)`` of the plan outputs in ``topics``, in publishing order.
+
+    :data:`~giwc_planner.formats.topics.PLAN_TOPICS` order: the trajectory a controller
+    tracks first, then the path, then the markers (the costliest, for people).
+    """
+    builders = {'com_trajectory': lambda: trajectory(plan, frame_id, stamp_ns),
+                'com_path': lambda: path(plan, frame_id, stamp_ns),
+                'contact_markers': lambda: markers(plan, sequence, frame_id, stamp_ns)}
+    return [(topic, builders[topic]()) for topic in PLAN_TOPICS if topic in topics]

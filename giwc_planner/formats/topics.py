@@ -92,7 +92,7 @@ TOPICS: Dict[str, Topic] = {topic.name: topic for topic in (
 )}
 
 #: The plan's output topics, in the order they are published.
-PLAN_TOPICS: Tuple[str, ...] = ('com_path', 'com_trajectory', 'contact_markers')
+PLAN_TOPICS: Tuple[str, ...] = ('com_trajectory', 'com_path', 'contact_markers')
 #: The aggregated diagnostics topic of ROS (absolute by convention).
 DIAGNOSTICS_TOPIC = '/diagnostics'
 

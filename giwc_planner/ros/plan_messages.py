@@ -19,7 +19,7 @@ Built once as dicts by :mod:`giwc_planner.formats.messages` and converted here; 
 for what each topic carries.
 """
 
-from typing import Dict, List, Mapping, Optional, Tuple
+from typing import Dict, List, Mapping, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
@@ -27,7 +27,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from .conversion import to_message
 from ..formats import messages
-from ..formats.topics import TOPICS
+from ..formats.topics import PLAN_TOPICS, TOPICS
 from ..geometry.schedule import ContactSequence
 from ..plan import Plan
 
@@ -37,11 +37,11 @@ def to_topic_message(topic: str, values: Dict):
     return to_message(TOPICS[topic].type_name, values)
 
 
-def plan_to_messages(plan: Plan, sequence: ContactSequence, frame_id: str,
-                     stamp_ns: int) -> List[Tuple[str, object]]:
-    """Return ``(topic, message)`` of every plan output, in publishing order."""
-    return [(topic, to_topic_message(topic, values))
-            for topic, values in messages.plan_messages(plan, sequence, frame_id, stamp_ns)]
+def plan_to_messages(plan: Plan, sequence: ContactSequence, frame_id: str, stamp_ns: int,
+                     topics: Sequence[str] = PLAN_TOPICS) -> List[Tuple[str, object]]:
+    """Return ``(topic, message)`` of the plan outputs in ``topics``, in publishing order."""
+    return [(topic, to_topic_message(topic, values)) for topic, values
+            in messages.plan_messages(plan, sequence, frame_id, stamp_ns, topics)]
 
 
 def make_status(level: str, message: str, values: Mapping[str, object], stamp_ns: int,

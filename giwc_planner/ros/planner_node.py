@@ -39,6 +39,7 @@ This module holds no math.
 
 from dataclasses import dataclass
 import functools
+import math
 import signal
 import sys
 import threading
@@ -74,6 +75,7 @@ from ..formats import messages
 from ..formats.com_state import ComState, make_com_state, MAX_ODOMETRY_BYTES, staleness
 from ..formats.encoding import DIMS_TOPIC, max_serialized_bytes, POSES_TOPIC
 from ..formats.pairing import PAIRED, SequencePairer, SUPERSEDED
+from ..formats.plan_cdr import SERIALIZERS
 from ..formats.topics import DIAGNOSTICS_TOPIC, PLAN_TOPICS, RELIABLE, TOPICS
 from ..geometry.schedule import compute_stance_schedule, ContactSequence
 from ..online.session import PlanRequest
@@ -89,6 +91,9 @@ HOUSEKEEPING_PERIOD_S = 0.1
 WARNING_THROTTLE_S = 1.0
 #: A callback slower than this is counted as slow [s].
 SLOW_CALLBACK_S = 0.05
+#: Re-plans publish ``contact_markers`` at most this often [s] (plans of new sequences
+#: always): markers are for people and cost more than the trajectory a controller tracks.
+MARKER_PERIOD_S = 0.5
 #: Callbacks of the planning service's delivery thread (not executor callbacks: they may
 #: take longer than SLOW_CALLBACK_S without delaying any input).
 DELIVERY_CALLBACKS = ('result', 'coalesced')
@@ -176,6 +181,7 @@ class PlannerNode(Node):
         self._next_summary = 0.0
         self._outstanding = 0
         self._last_activity = time.monotonic()
+        self._markers_at = -math.inf
 
         overrides = QoSOverridingOptions.with_default_policies()
         self._outputs = {
@@ -664,13 +670,25 @@ class PlannerNode(Node):
         start_ns = context.stamp_ns + int(round(plan.start_time_s * 1e9))
         frame = self._values['frame_id']
         now_ns = self._now_ns()
-        for topic, message in plan_to_messages(plan, context.sequence, frame, start_ns):
-            data = serialize_message(message)
+        replan = reply.kind == 'replan'
+        topics = PLAN_TOPICS
+        now = time.monotonic()
+        if replan and now - self._markers_at < MARKER_PERIOD_S:
+            topics = tuple(t for t in PLAN_TOPICS if t != 'contact_markers')
+        else:
+            self._markers_at = now
+        # The trajectory and path written straight to CDR, the markers through messages.
+        outputs = [(topic, SERIALIZERS[topic](plan, frame, start_ns)) for topic in topics
+                   if topic in SERIALIZERS]
+        others = [topic for topic in topics if topic not in SERIALIZERS]
+        if others:
+            outputs += [(topic, serialize_message(message)) for topic, message
+                        in plan_to_messages(plan, context.sequence, frame, start_ns, others)]
+        for topic, data in outputs:
             self._outputs[topic].publish(data)
             if self._recording is not None:
                 self._recording.write(context.key, self._names[topic], TOPICS[topic].type_name,
                                       data, now_ns, self._output_qos[topic])
-        replan = reply.kind == 'replan'
         self._count('replans' if replan else 'plans')
         self._last_outcome = ('ok', f'{reply.kind} of sequence {context.stamp_ns}')
         event = 'replanned' if replan else 'planned'
@@ -682,6 +700,7 @@ class PlannerNode(Node):
             log='debug' if replan else 'info', kind=reply.kind, trigger=context.trigger,
             start_time_s=f'{plan.start_time_s:.6f}', plan_stamp=start_ns,
             terminal=plan.terminal, plan_time_s=f'{result.run_time_s:.6f}',
+            planner_time_s=f'{result.child_time_s:.6f}',
             latency_ms=latency_ms, **messages.plan_summary(plan), **self._load_values())
 
     # ------------------------------------------------------------------ housekeeping

@@ -51,8 +51,8 @@ import casadi as ca
 import numpy as np
 
 from .baseline import solve_baseline
-from .benchmark_latency import (format_latency_table, format_ms, LATENCY_OVERHEAD_TARGET_S,
-                                run_latency)
+from .benchmark_latency import (format_latency_table, format_ms, format_node_replan_table,
+                                LATENCY_OVERHEAD_TARGET_S, run_latency, run_node_replan)
 from .benchmark_replan import (format_replan_table, load_benchmark_scenarios,
                                REPLAN_MEDIAN_TARGET_S, REPLAN_P99_TARGET_S, run_replan,
                                SEED_WALKS)
@@ -460,6 +460,11 @@ def parse_args(argv: Optional[List[str]] = None) -> argparse.Namespace:
                         help='seed walks re-planned (default: %(default)s; empty: none)')
     parser.add_argument('--replan-push', action='store_true',
                         help='also find the largest recoverable push per mode (minutes)')
+    parser.add_argument('--node-replan', action='store_true',
+                        help='also time re-plans through planner_node (com_state in, '
+                             'com_trajectory out, receding horizon, recording on)')
+    parser.add_argument('--node-replan-only', action='store_true',
+                        help='time re-plans through planner_node only')
     args = parser.parse_args(argv)
     known = list_scenarios()
     args.scenarios = _split(args.scenarios) if args.scenarios else known
@@ -511,7 +516,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     print(f'{header["date"]}  {header["cpu"]} ({header["cpu_count"]} cores)  python '
           f'{header["python"]}  numpy {header["numpy"]}  casadi {header["casadi"]}  IPOPT '
           f'{header["ipopt"]["version"]} ({header["ipopt"]["linear_solver"]})')
-    offline = not (args.latency_only or args.replan_only)
+    offline = not (args.latency_only or args.replan_only or args.node_replan_only)
     rows = run_offline(args.scenarios, args.formulations, args.repeats,
                        args.baseline_repeats) if offline else []
     report = {'header': header, 'rows': _strip_runs(rows), 'aggregate': aggregate(rows)}
@@ -549,6 +554,15 @@ def main(argv: Optional[List[str]] = None) -> int:
               f're-plan call [ms] (wall, and CPU of the calling thread); full horizon: '
               f're-plans in the first {args.full_until:g} s')
         print(format_replan_table(replan))
+    if args.node_replan or args.node_replan_only:
+        seed_walks = [name for name in args.replan_scenarios if name in args.scenarios]
+        node_rows = run_node_replan(seed_walks, args.replan_rate, args.horizon,
+                                    args.replan_cop_margin, args.discovery_timeout)
+        report['node_replan'] = _strip_runs(node_rows)
+        print(f'node re-planning: com_state in -> ~/replan -> com_trajectory out at '
+              f'{args.replan_rate:g} Hz, receding window {args.horizon:g} s, recording on; '
+              f'planner = time in the planning process, overhead = latency - planner [ms]')
+        print(format_node_replan_table(node_rows))
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, 'w', encoding='utf-8') as stream:
         json.dump(report, stream, indent=1)

@@ -13,7 +13,11 @@
 # limitations under the License.
 
 """
-``giwc-bench --latency``: message-in to ``com_path``-out latency through ``planner_node``.
+``giwc-bench --latency`` and ``--node-replan``: latency through ``planner_node``.
+
+``--latency``: message-in to ``com_path``-out latency of new sequences.
+``--node-replan``: ``com_state``-in to ``com_trajectory``-out latency of re-plans in the
+receding-horizon mode, with recording on, the client tracking the plans perfectly.
 
 One ``planner_node`` subprocess per formulation, recording setting and set of scenario
 planner overrides, on a random ``ROS_DOMAIN_ID`` in 100-199 with
@@ -31,14 +35,18 @@ import signal
 import subprocess
 import sys
 import tempfile
+import time
 from typing import Dict, List, Optional
 
 import numpy as np
 
 from ..formats.scenarios import load_scenario
+from ..settings import DEFAULTS, settings_from_parameters
 
 #: Latency overhead target (latency - node plan time) [s].
 LATENCY_OVERHEAD_TARGET_S = 0.03
+#: Re-plan overhead target of the node (latency - time in the planning process) [s].
+REPLAN_OVERHEAD_TARGET_S = 0.005
 #: Planning frame of the latency messages (the node's default ``frame_id``).
 FRAME_ID = 'world'
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -200,4 +208,88 @@ def format_latency_table(rows: List[Dict[str, object]]) -> str:
             f'{row["verdict"]:>5s}')
         for error in row.get('errors', []):
             lines.append(f'    failure: {error[:200]}')
+    return '\n'.join(lines)
+
+
+def run_node_replan(scenarios: List[str], rate_hz: float, horizon_s: float, cop_margin: float,
+                    discovery_timeout_s: float) -> List[Dict[str, object]]:
+    """
+    Measure re-plans through planner_node: com_state in, ~/replan, com_trajectory out.
+
+    One node (receding horizon ``horizon_s``, ``cop_margin``, recording on) for all
+    scenarios; each sequence is published stamped now and re-planned at ``rate_hz`` from the
+    state of its latest plan until it ends.
+
+    Returns
+    -------
+    list of dict
+        One row per scenario: medians and p99 of latency, planner time and overhead.
+
+    """
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    os.environ['ROS_DOMAIN_ID'] = str(random.randint(100, 199))
+    work_dir = tempfile.mkdtemp(prefix='giwc_bench_node_replan_')
+    log_path = os.path.join(work_dir, 'node.log')
+    client = make_latency_client()
+    process = _start_node('auto', True, {'horizon': horizon_s, 'cop_margin': cop_margin},
+                          os.path.join(work_dir, 'recordings'), log_path)
+    rows = []
+    try:
+        client.wait_for_node(process, discovery_timeout_s)
+        for name in scenarios:
+            scenario = load_scenario(name)
+            dt = float(scenario.planner_overrides.get('dt', 0.1))
+            different = {key: value for key, value in scenario.planner_overrides.items()
+                         if settings_from_parameters({key: value}).to_dict()[key]
+                         != DEFAULTS.to_dict()[key]}
+            if different:  # one node, default settings: such scenarios need their own
+                rows.append({'scenario': name, 'ok_runs': 0, 'verdict': 'SKIP',
+                             'errors': [f'planner overrides {different}']})
+                continue
+            stamp_ns = client.start_sequence(scenario.sequence, 30.0)
+            end_ns = stamp_ns + int((scenario.sequence.duration - 3 * dt) * 1e9)
+            runs = []
+            while time.time_ns() < end_ns:
+                begin = time.perf_counter()
+                runs.append(client.measure_replan(dt, 5.0))
+                client.spin(max(1.0 / rate_hz - (time.perf_counter() - begin), 0.0))
+            ok = [run for run in runs if run['ok']]
+            row = {'scenario': name, 'runs': len(runs), 'ok_runs': len(ok),
+                   'from_state': sum(run['from_state'] for run in ok)}
+            for key in ('latency_s', 'planner_time_s', 'overhead_s', 'service_s'):
+                values = [run[key] for run in ok]
+                row[key] = float(np.median(values)) if values else None
+                row[key.replace('_s', '_p99_s')] = float(np.quantile(values, 0.99)) \
+                    if values else None
+            errors = sorted({run['error'] for run in runs if not run['ok']})
+            if errors:
+                row['errors'] = errors[:5]
+            row['verdict'] = 'PASS' if ok and row['overhead_s'] <= REPLAN_OVERHEAD_TARGET_S \
+                else 'MISS'
+            rows.append(row)
+            client.spin(1.0)
+    except RuntimeError as err:
+        rows.append({'scenario': '-', 'ok_runs': 0, 'verdict': 'MISS',
+                     'errors': [f'{err}; node log: {_tail(log_path)}']})
+    finally:
+        code = _stop_node(process)
+        client.close()
+        for row in rows:
+            row['node_exit_code'] = code
+    return rows
+
+
+def format_node_replan_table(rows: List[Dict[str, object]]) -> str:
+    """Return the ``--node-replan`` table (times in ms)."""
+    lines = [f'{"scenario":<20} {"ok/runs":>8} {"latency":>8} {"p99":>7} {"planner":>8} '
+             f'{"p99":>7} {"overhead":>9} {"p99":>7}  verdict (overhead <= '
+             f'{1e3 * REPLAN_OVERHEAD_TARGET_S:.0f} ms)']
+    for row in rows:
+        lines.append(
+            f'{row["scenario"]:<20} {row.get("ok_runs", 0):>3}/{row.get("runs", 0):<4} '
+            f'{format_ms(row.get("latency_s")):>8} {format_ms(row.get("latency_p99_s")):>7} '
+            f'{format_ms(row.get("planner_time_s")):>8} '
+            f'{format_ms(row.get("planner_time_p99_s")):>7} '
+            f'{format_ms(row.get("overhead_s")):>9} {format_ms(row.get("overhead_p99_s")):>7}  '
+            f'{row["verdict"]}' + (f'  {row["errors"]}' if row.get('errors') else ''))
     return '\n'.join(lines)
