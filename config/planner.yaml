@@ -57,4 +57,4 @@
     plan_memory_limit: 2147483648   # ro [bytes] address space of the planning process; 0: none
     diagnostics_period: 1.0         # [s] summary on /diagnostics, in [0, 3600]; 0: events only
     # Topic names are not parameters: remap them (ros2 run ... --ros-args -r com_path:=plan).
-    # QoS: qos_overrides./<topic>.<publisher|subscription>.<policy> (reliability, depth, ...).
+    # QoS: qos_overrides./<topic>.<publisher|subscription>.<history|depth|reliability>.

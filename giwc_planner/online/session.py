@@ -39,8 +39,9 @@ later                         the measured state (``'replan'``, ``accepted`` Tru
 same sequence, state          a re-plan from the measured state (``'replan'``)
 same sequence, no time        the current reference (``'reference'``, ``accepted``
                               False)
-same sequence, no state       a re-plan from the current plan's state at that time
-                              (``'replan'``; ``~/replan`` without a fresh ``com_state``)
+same sequence, no state       a re-plan from the reference plan's state at that time
+                              (``'replan'``; ``~/replan`` without a fresh ``com_state``;
+                              the reference is replaced by a full-horizon fallback)
 ============================  ==========================================================
 
 Plain Python (no ROS): the planning process builds it from the settings alone.

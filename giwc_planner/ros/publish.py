@@ -44,7 +44,7 @@ from ..exceptions import GiwcPlannerError
 from ..formats.scenarios import load_scenario
 
 #: Terminal events of a sequence on planner_status.
-FINAL_EVENTS = ('planned', 'failed', 'rejected', 'superseded', 'coalesced')
+FINAL_EVENTS = ('planned', 'replanned', 'failed', 'rejected', 'superseded')
 
 
 def _spin_until(node, condition, timeout_s: float) -> bool:

@@ -49,23 +49,8 @@ dumps off and dies with the supervisor thread (Linux). Its environment gets
 ``OPENBLAS_NUM_THREADS=OMP_NUM_THREADS=MKL_NUM_THREADS=1`` unless set: BLAS threads add
 64 MB or more of address space each and nothing to these small problems.
 
-Measured here (2 shared cores, Python 3.11, flat_straight, default settings):
-
-- start-up of a planning process (exec to ready: interpreter, giwc_planner and CasADi
-  imports, ``Planner(settings)``): 0.39-0.58 s, median 0.42-0.48 s, paid at construction,
-  before the first job; a process of the tests' stdlib-only object starts in 25 ms;
-- overhead of a job (submit to ``on_result``, minus the call's time in the process:
-  pickling the ContactSequence (2.8 kB) and the Plan (64 kB; 0.5 MB at 584 steps), two pipe
-  transfers, three thread hand-overs): warm median 0.6-1.3 ms, at most 4.2 ms; cold
-  1.1-1.7 ms. Plans take the same time in the process as in this one (warm 12-14 ms, cold
-  44-48 ms);
-- ``submit`` while a job runs: median 3-5 us, largest of 300 calls 0.2-0.35 ms;
-- timeouts: reported ``plan_timeout`` + 2 ms after the job was sent (SIGTERM), + 0.2 s for
-  a process ignoring SIGTERM (SIGKILL after ``kill_grace``);
-- memory of a planning process: 0.27 GB of address space after start-up, 0.50 GB after a
-  plan, at most 0.63 GB on 584-step problems (every formulation); at most 0.17 GB
-  resident. With the BLAS threads of this 2-core machine it is 0.84 GB, and more on more
-  cores; hence the 2 GiB RLIMIT_AS default and the 1 GiB resident one.
+Costs (start-up of a process, overhead of a job, memory of a planning process, and the
+measurements behind the memory defaults) are in ``benchmarks/README.md``.
 """
 
 from dataclasses import dataclass
@@ -91,7 +76,7 @@ DEFAULT_FACTORY = ('giwc_planner.planner', 'Planner')
 #: and checks; the largest plans measured take 0.5 s.
 DEFAULT_PLAN_TIMEOUT_S = 30.0
 #: Address-space limit of the process (RLIMIT_AS) [bytes]: 2 GiB, 3x the most a planning
-#: process took (0.63 GB at 584 steps, one BLAS thread; see the module docstring). A tight
+#: process took (0.63 GB at 584 steps, one BLAS thread; benchmarks/README.md). A tight
 #: limit does not fail cleanly: with 250-560 MiB a 584-step plan ended in an OpenBLAS abort
 #: ('crashed'), an IPOPT 'solver_error' or a stall until plan_timeout; 700 MiB passed.
 DEFAULT_MEMORY_LIMIT_BYTES = 2 << 30
