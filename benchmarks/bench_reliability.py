@@ -22,9 +22,9 @@ Reliability figures of planner_node under the worst in-limit inputs (a benchmark
 Starts planner_node (recording on; localhost discovery, a random ROS_DOMAIN_ID) and
 measures, printing a table and writing JSON:
 
-1. **Memory:** sequences of 32 surfaces and up to 600 steps (a 30-footstep rough walk slowed
-   down 2x, ``--horizons`` different lengths: one problem each), planned one after the other;
-   the node's own RSS and the planning process's RSS are sampled every 50 ms. The node's
+1. **Memory:** sequences of 31 surfaces and 586 to 600 steps (a 29-footstep rough walk
+   slowed down 2x, ``--horizons`` different lengths: one problem each), planned one after
+   the other; the node's own RSS and the planning process's RSS are sampled every 50 ms. The node's
    bound is what matters for the robot's stack; the planning process is bounded by its
    limits (``plan_memory_limit``, resident 1 GiB) and replaced past them.
 2. **Callbacks during the worst plan:** while the planning process works on one of those
@@ -49,11 +49,9 @@ import time
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from giwc_planner.geometry.contact import make_surface  # noqa: E402
-from giwc_planner.geometry.schedule import ContactPhase, ContactSequence  # noqa: E402
 from giwc_planner.online.walks import make_walk  # noqa: E402
 from giwc_planner.ros.messages import encode_sequence_messages  # noqa: E402
-import numpy as np  # noqa: E402
+from overload import pads_sequence  # noqa: E402
 import psutil  # noqa: E402
 from ros_harness import Client, NodeProcess, random_domain_id  # noqa: E402
 
@@ -64,28 +62,17 @@ TIMEOUT_OVERRUN_TARGET_S = 1.0
 
 
 def long_sequences(count: int):
-    """Return ``count`` sequences of 32 surfaces, 600 steps and fewer, all of one walk."""
-    walk = make_walk(30, 'rough').sequence
-    slow = tuple(replace(p, t_on=round(2 * p.t_on, 6), t_off=round(2 * p.t_off, 6))
-                 for p in walk.phases)
+    """Return ``count`` sequences of 31 surfaces and 586 to 600 steps: one slowed-down walk."""
+    walk = make_walk(29, 'rough').sequence
+    end = 2 * walk.duration
     sequences = []
     for i in range(count):
-        last = slow[-1]
-        end = round(min(last.t_off, 60.0) - 0.1 * i, 6)
-        phases = slow[:-1] + (replace(last, t_off=end),)
+        extra = 0.1 * (i * 14 // max(count - 1, 1))  # 0 .. 1.4 s longer final stance
+        phases = tuple(replace(p, t_on=round(2 * p.t_on, 6), t_off=round(
+            2 * p.t_off + (extra if abs(2 * p.t_off - end) < 1e-9 else 0.0), 6))
+            for p in walk.phases)
         sequences.append(replace(walk, phases=phases))
     return sequences
-
-
-def pads_sequence(count: int = 30, seed: int = 1) -> ContactSequence:
-    """Return one stance on ``count`` small tilted pads (a costly face form)."""
-    rng = np.random.default_rng(seed)
-    surfaces = [make_surface([rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), 0.0],
-                             np.radians([rng.uniform(-20, 20), rng.uniform(-20, 20),
-                                         rng.uniform(-180, 180)]), 0.1, 0.08, 0.6,
-                             name=f'pad{i}') for i in range(count)]
-    return ContactSequence(phases=tuple(ContactPhase(s, 0.0, 1.0) for s in surfaces),
-                           goal=np.array([0.0, 0.0, 0.6]), start=np.array([0.0, 0.0, 0.6]))
 
 
 class RssSampler:
@@ -205,7 +192,7 @@ def main() -> int:
           f'{"<= 600":>10}  {"PASS" if ok_memory else "MISS"}')
     print(f'{"planning process RSS peak [MiB]":<46} '
           f'{memory["planning_process_rss_peak_mb"]:>22.0f} {"<= 1024":>10}  (its limit)')
-    print(f'{"32-surface sequences planned (of horizons)":<46} '
+    print(f'{"31-surface sequences planned (of horizons)":<46} '
           f'{planned:>10} / {len(memory["sequences"]):<9} {"":>10}  '
           f'steps {[o["steps"] for o in memory["sequences"]]}')
     print(f'{"reject during worst plan: median / max [ms]":<46} '

@@ -17,7 +17,8 @@ Drive ``planner_node`` with a burst and a sustained stream of sequences and meas
 
 Shared by ``test/test_reliability.py`` (short, in CI) and ``scripts/soak.py`` (long). The
 sequences are small two-foot stances whose goals differ, so the last plan published tells
-which sequence was planned last.
+which sequence was planned last. :func:`pads_sequence` is the costly stance of the hostile
+input tests and of ``benchmarks/bench_reliability.py``.
 """
 
 from dataclasses import asdict, dataclass, field
@@ -27,8 +28,20 @@ from typing import Dict, List
 from giwc_planner.geometry.contact import make_surface
 from giwc_planner.geometry.schedule import ContactPhase, ContactSequence
 from giwc_planner.ros.messages import encode_sequence_messages
+import numpy as np
 import psutil
 from ros_harness import Client, NodeProcess
+
+
+def pads_sequence(count: int = 30, seed: int = 1) -> ContactSequence:
+    """Return one 1 s stance on ``count`` small tilted pads: its face form takes about 1 s."""
+    rng = np.random.default_rng(seed)
+    surfaces = [make_surface([rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), 0.0],
+                             np.radians([rng.uniform(-20, 20), rng.uniform(-20, 20),
+                                         rng.uniform(-180, 180)]), 0.1, 0.08, 0.6,
+                             name=f'pad{i}') for i in range(count)]
+    return ContactSequence(phases=tuple(ContactPhase(s, 0.0, 1.0) for s in surfaces),
+                           goal=np.array([0.0, 0.0, 0.6]), start=np.array([0.0, 0.0, 0.6]))
 
 
 @dataclass

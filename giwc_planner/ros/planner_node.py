@@ -505,10 +505,10 @@ class PlannerNode(Node):
         self._count('sequences_accepted')
         if self._recording is not None:
             self._recording.begin(key, f'seq_{stamp_ns}', (poses, dims))
+        self._submit('sequence')  # first: the plan runs while the bag is pushed to disk
         self.publish_status('ok', 'accepted', f'sequence {stamp_ns} accepted: '
                             f'{len(sequence.phases)} surfaces, {sequence.duration:.2f} s',
                             key, stamp_ns, flush=True, surfaces=len(sequence.phases))
-        self._submit('sequence')
 
     @timed('com_state')
     def _com_state_callback(self, data: bytes, info: dict):
@@ -571,10 +571,6 @@ class PlannerNode(Node):
             request = PlanRequest(accepted.key, accepted.sequence, stamp_s,
                                   state.stamp_ns * 1e-9, state.position, state.velocity,
                                   lead + max(now_ns - state.stamp_ns, 0) * 1e-9)
-            if self._recording is not None:
-                self._recording.write(accepted.key, item.topic, item.type_name, item.data,
-                                      item.log_time_ns,
-                                      self._recording.offered_qos(item.topic))
             start = f'com_state at {state.stamp_ns * 1e-9 - stamp_s:.3f} s'
         elif trigger == 'sequence':
             request = PlanRequest(accepted.key, accepted.sequence, stamp_s)
@@ -589,6 +585,10 @@ class PlannerNode(Node):
             self._outstanding += 1
             self._last_activity = time.monotonic()
         self._service.submit('run', (request,), key=accepted.key, context=context)
+        if fresh is not None and self._recording is not None:  # after: off the plan's path
+            item = fresh[1]
+            self._recording.write(accepted.key, item.topic, item.type_name, item.data,
+                                  item.log_time_ns, self._recording.offered_qos(item.topic))
         return start
 
     def _job_done(self):

@@ -209,7 +209,8 @@ def _run_plan(planner: Planner, sequence, build_s: float = 0.0) -> Dict[str, obj
     checks = verify(sequence, planner.compute_schedule(sequence), plan.positions,
                     plan.velocities, plan.accelerations[:-1], planner.settings)
     return dict({'total_s': total, 'cone_s': plan.cone_time_s, 'build_s': plan.build_time_s,
-                 'solve_s': plan.solve_time_s, 'iterations': plan.iterations,
+                 'solve_s': plan.solve_time_s, 'verify_s': plan.verify_time_s,
+                 'iterations': plan.iterations,
                  'return_status': plan.return_status, 'success': True, 'status': 'ok',
                  'formulation': plan.formulation, 'correct': checks['verified']}, **checks)
 
@@ -261,8 +262,9 @@ def summarize(runs: List[Dict[str, object]]) -> Dict[str, object]:
     summary = {'runs': len(runs), 'correct_runs': sum(bool(run['correct']) for run in runs),
                'median_s': float(np.median([run['total_s'] for run in runs])),
                'min_s': float(np.min([run['total_s'] for run in runs]))}
-    for key in ('cone_s', 'build_s', 'solve_s', 'iterations'):
-        summary[key] = float(np.median([run[key] for run in ok])) if ok else None
+    for key in ('cone_s', 'build_s', 'solve_s', 'iterations', 'verify_s'):
+        values = [run[key] for run in ok if key in run]
+        summary[key] = float(np.median(values)) if values else None
     summary['correct'] = summary['correct_runs'] == len(runs)
     summary['max_lp_residual'] = max((run.get('lp_max_residual', math.nan) for run in ok),
                                      default=None)
@@ -404,8 +406,12 @@ def aggregate(rows: List[Dict[str, object]]) -> Dict[str, Dict[str, object]]:
     for formulation in sorted({_label(row) for row in rows}):
         selected = [row for row in rows if _label(row) == formulation]
         times = [row['cold']['median_s'] for row in selected]
+        shares = [row['cold']['verify_s'] / row['cold']['median_s'] for row in selected
+                  if row['cold'].get('verify_s') is not None and row['cold']['median_s']]
         result[formulation] = {
             'cold_shifted_geomean_s': shifted_geometric_mean(times),
+            'verify_share_median': float(np.median(shares)) if shares else None,
+            'verify_share_max': max(shares, default=None),
             'scenarios': len(selected),
             'all_correct': all(row['cold']['correct'] for row in selected),
         }
@@ -528,7 +534,10 @@ def main(argv: Optional[List[str]] = None) -> int:
             print(f'shifted geomean (shift {1e3 * GEOMEAN_SHIFT_S:.0f} ms) of cold medians, '
                   f'{formulation}: {format_ms(item["cold_shifted_geomean_s"])} ms over '
                   f'{item["scenarios"]} scenarios'
-                  f'{"" if item["all_correct"] else " (NOT all correct)"}')
+                  f'{"" if item["all_correct"] else " (NOT all correct)"}'
+                  + (f'; independent check {100 * item["verify_share_median"]:.1f} % of the '
+                     f'cold plan (max {100 * item["verify_share_max"]:.1f} %)'
+                     if item.get('verify_share_median') is not None else ''))
         verdicts = [value for row in rows for value in row.get('verdicts', {}).values()]
         print(f'targets: {verdicts.count("PASS")} PASS, {verdicts.count("MISS")} MISS')
     if args.latency or args.latency_only:

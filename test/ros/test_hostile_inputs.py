@@ -35,11 +35,9 @@ import time
 from geometry_msgs.msg import Pose
 from giwc_planner.formats.encoding import HEADER_SIZE, SLOT_GOAL_X
 from giwc_planner.formats.scenarios import load_scenario
-from giwc_planner.geometry.contact import make_surface
-from giwc_planner.geometry.schedule import ContactPhase, ContactSequence
 from giwc_planner.ros.messages import encode_sequence_messages, ns_to_stamp
 from nav_msgs.msg import Odometry
-import numpy as np
+from overload import pads_sequence
 import psutil
 import pytest
 from ros_harness import connected_client, NodeProcess, ros_environment
@@ -198,17 +196,6 @@ def test_bad_com_state_is_ignored_with_a_status(client, position, stamp):
     if stamp == 'now':
         ignored = [s for s in client.statuses[seen:] if s['event'] == 'state_ignored']
         assert ignored and ignored[0]['reason'] == 'bad_state', client.statuses[seen:]
-
-
-def pads_sequence(count=30, seed=1):
-    """Return one stance on ``count`` small tilted pads: a costly face form (about 1 s)."""
-    rng = np.random.default_rng(seed)
-    surfaces = [make_surface([rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), 0.0],
-                             np.radians([rng.uniform(-20, 20), rng.uniform(-20, 20),
-                                         rng.uniform(-180, 180)]), 0.1, 0.08, 0.6,
-                             name=f'pad{i}') for i in range(count)]
-    return ContactSequence(phases=tuple(ContactPhase(s, 0.0, 1.0) for s in surfaces),
-                           goal=np.array([0.0, 0.0, 0.6]), start=np.array([0.0, 0.0, 0.6]))
 
 
 def test_plan_timeout_bounds_the_whole_plan_and_inputs_stay_responsive(client):
