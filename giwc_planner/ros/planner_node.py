@@ -503,9 +503,7 @@ class PlannerNode(Node):
         key = (stamp_ns, zlib.crc32(dims.data, zlib.crc32(poses.data)))
         self._sequence = AcceptedSequence(key, stamp_ns, sequence, (poses, dims))
         self._count('sequences_accepted')
-        if self._recording is not None:
-            self._recording.begin(key, f'seq_{stamp_ns}', (poses, dims))
-        self._submit('sequence')  # first: the plan runs while the bag is pushed to disk
+        self._submit('sequence')  # first: the plan runs while the bag is written
         self.publish_status('ok', 'accepted', f'sequence {stamp_ns} accepted: '
                             f'{len(sequence.phases)} surfaces, {sequence.duration:.2f} s',
                             key, stamp_ns, flush=True, surfaces=len(sequence.phases))
@@ -561,8 +559,6 @@ class PlannerNode(Node):
         if accepted is None:
             return None
         now_ns = self._now_ns()
-        if self._recording is not None:  # reopen the sequence's bag if it was finished
-            self._recording.begin(accepted.key, f'seq_{accepted.stamp_ns}', accepted.inputs)
         fresh, reason = self._fresh_state(now_ns)
         lead = self._values['replan_lead']
         stamp_s = accepted.stamp_ns * 1e-9
@@ -585,11 +581,19 @@ class PlannerNode(Node):
             self._outstanding += 1
             self._last_activity = time.monotonic()
         self._service.submit('run', (request,), key=accepted.key, context=context)
-        if fresh is not None and self._recording is not None:  # after: off the plan's path
+        # Recording after the submission, off the plan's path: the sequence's bag (opened,
+        # or reopened once finished, with its inputs) and the state used.
+        self._open_bag(accepted)
+        if fresh is not None and self._recording is not None:
             item = fresh[1]
             self._recording.write(accepted.key, item.topic, item.type_name, item.data,
                                   item.log_time_ns, self._recording.offered_qos(item.topic))
         return start
+
+    def _open_bag(self, accepted: AcceptedSequence):
+        """Make ``accepted``'s bag the open one (a no-op when it is; thread safe)."""
+        if self._recording is not None:
+            self._recording.begin(accepted.key, f'seq_{accepted.stamp_ns}', accepted.inputs)
 
     def _job_done(self):
         with self._lock:
@@ -684,9 +688,11 @@ class PlannerNode(Node):
         if others:
             outputs += [(topic, serialize_message(message)) for topic, message
                         in plan_to_messages(plan, context.sequence, frame, start_ns, others)]
-        for topic, data in outputs:
+        for topic, data in outputs:  # all out first, then recorded
             self._outputs[topic].publish(data)
-            if self._recording is not None:
+        if self._recording is not None:
+            self._open_bag(current)  # in case the result came before the executor opened it
+            for topic, data in outputs:
                 self._recording.write(context.key, self._names[topic], TOPICS[topic].type_name,
                                       data, now_ns, self._output_qos[topic])
         self._count('replans' if replan else 'plans')
