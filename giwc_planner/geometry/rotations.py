@@ -49,6 +49,30 @@ def compute_skew(vector: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 
 
+def cross_rows(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """
+    Return the cross products of two arrays of 3-vectors, row by row.
+
+    The same as ``np.cross(first, second)`` for shapes (3,) and (n, 3) (broadcast), without
+    its axis handling, which costs more than the products for a few dozen rows.
+
+    Parameters
+    ----------
+    first, second : np.ndarray
+        Shapes (3,) or (n, 3).
+
+    Returns
+    -------
+    np.ndarray
+        Shape (3,) or (n, 3), ``first x second``.
+
+    """
+    a_x, a_y, a_z = first[..., 0], first[..., 1], first[..., 2]
+    b_x, b_y, b_z = second[..., 0], second[..., 1], second[..., 2]
+    return np.stack([a_y * b_z - a_z * b_y, a_z * b_x - a_x * b_z, a_x * b_y - a_y * b_x],
+                    axis=-1)
+
+
 def rotation_from_quaternion(quaternion: Sequence[float],
                              tolerance: float = ROTATION_TOLERANCE) -> np.ndarray:
     """

@@ -29,6 +29,7 @@ from .data import OcpData
 from .derivatives import DecisionLayout
 from .structure import OcpStructure
 from ..exceptions import OcpFailed
+from ..geometry.rotations import cross_rows
 from ..geometry.schedule import StanceSchedule
 from ..settings import PlannerSettings
 
@@ -151,7 +152,7 @@ def compute_margins(structure: OcpStructure, data: OcpData, solution: Dict[str, 
     """
     positions, _, accelerations = extract_trajectory(solution, structure.layout, settings.dt)
     forces = (np.array(settings.gravity) - accelerations) / settings.gravity_norm
-    wrenches = np.hstack([forces, np.cross(positions, forces)])
+    wrenches = np.hstack([forces, cross_rows(positions, forces)])
     contact = solution['x'][structure.layout.offsets[3]:]
     return structure.formulation.compute_margins(structure.shape, data.fill, contact, wrenches)
 

@@ -43,6 +43,7 @@ from scipy.optimize import linprog, nnls
 
 from ..exceptions import ConeError, ContactError
 from ..geometry.contact import ContactSurface
+from ..geometry.rotations import cross_rows
 from ..geometry.schedule import ContactSequence, stance_surfaces, StanceSchedule
 
 #: A residual at or below this value means "realizable" (see
@@ -399,7 +400,7 @@ def check_plan(sequence: ContactSequence, schedule: StanceSchedule, positions: n
         if not len(steps):
             continue
         if not len(stance):
-            torques = np.cross(positions[steps], forces[steps])
+            torques = cross_rows(positions[steps], forces[steps])
             residuals[steps] = np.linalg.norm(np.hstack([forces[steps], torques]), axis=1)
             continue
         for index in stance:
@@ -410,9 +411,9 @@ def check_plan(sequence: ContactSequence, schedule: StanceSchedule, positions: n
         centroid = points.mean(axis=0)  # of the corners (each repeated 4 times)
         scale = max(float(np.max(np.linalg.norm(points - centroid, axis=1))),
                     MIN_TORQUE_SCALE)
-        span = np.vstack([generators.T, np.cross(points - centroid, generators).T / scale])
+        span = np.vstack([generators.T, cross_rows(points - centroid, generators).T / scale])
         span /= np.linalg.norm(span, axis=0)
-        torques = np.cross(positions[steps] - centroid, forces[steps]) / scale
+        torques = cross_rows(positions[steps] - centroid, forces[steps]) / scale
         for step, wrench in zip(steps, np.hstack([forces[steps], torques])):
             residuals[step] = nnls(span, wrench)[1]
     residuals /= weight

@@ -17,7 +17,7 @@
 import math
 
 from giwc_planner.exceptions import ContactError
-from giwc_planner.geometry.rotations import (compute_skew, quaternion_from_rotation,
+from giwc_planner.geometry.rotations import (compute_skew, cross_rows, quaternion_from_rotation,
                                              rotation_from_quaternion, rotation_from_rpy,
                                              rpy_from_rotation)
 import numpy as np
@@ -70,3 +70,16 @@ def test_rpy_matches_its_documented_order():
 def test_non_unit_quaternions_are_rejected(quaternion):
     with pytest.raises(ContactError):
         rotation_from_quaternion(quaternion)
+
+
+def test_cross_rows_matches_numpy_for_every_shape():
+    """Row-wise cross products equal np.cross for single vectors, rows and broadcasts."""
+    rng = np.random.default_rng(3)
+    rows, other = rng.normal(size=(7, 3)), rng.normal(size=(7, 3))
+    single = rng.normal(size=3)
+    for first, second in ((rows, other), (single, other), (rows, single), (single, single)):
+        expected = np.cross(first, second)
+        result = cross_rows(first, second)
+        assert result.shape == expected.shape
+        np.testing.assert_allclose(result, expected, rtol=0.0, atol=1e-14)
+    assert np.allclose(cross_rows(np.eye(3)[0], np.eye(3)[1]), np.eye(3)[2])  # x cross y = z
