@@ -34,7 +34,9 @@ acceleration ``a`` the gravito-inertial wrench is ``w_gi = (m (g - a), p x m (g 
 the contact wrench that must be realized is ``w_c = -w_gi``.
 """
 
+from collections import OrderedDict
 from dataclasses import dataclass
+import threading
 import time
 from typing import Sequence, Tuple
 
@@ -52,6 +54,10 @@ REALIZABILITY_TOLERANCE = 1e-6
 #: Smallest torque scale of :func:`check_plan` [m]: torques about the stance centroid are
 #: divided by the larger of this and the stance radius.
 MIN_TORQUE_SCALE = 0.1
+
+#: Stances whose conditioned span :func:`check_plan` keeps (least recently used out): a
+#: receding-horizon re-plan checks the same few stances ten times a second.
+STANCE_SPAN_CAPACITY = 64
 
 _PYRAMID_SIGNS = np.array([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]])
 
@@ -114,6 +120,45 @@ def _surface_force_generators(surface: ContactSurface) -> Tuple[np.ndarray, np.n
     local = np.column_stack([surface.pyramid_mu * _PYRAMID_SIGNS, np.ones(4)])
     world = local @ surface.rotation.T  # (4, 3): pyramid edges
     return np.repeat(surface.vertices_in_world(), 4, axis=0), np.tile(world, (4, 1))
+
+
+_stance_spans: 'OrderedDict[Tuple[ContactSurface, ...], Tuple]' = OrderedDict()
+_stance_spans_lock = threading.Lock()
+
+
+def _conditioned_stance_span(surfaces: Tuple[ContactSurface, ...]
+                             ) -> Tuple[np.ndarray, float, np.ndarray]:
+    """
+    Return a stance's corner centroid, torque scale and unit generators about the centroid.
+
+    Returns
+    -------
+    tuple
+        ``centroid`` shape (3,) [m], ``scale`` [m] (the stance radius, at least
+        :data:`MIN_TORQUE_SCALE`), ``span`` shape (6, 16 k), unit columns ``(g, (r - c) x g
+        / scale)``. Kept for the last :data:`STANCE_SPAN_CAPACITY` stances (surfaces are
+        immutable and compared by identity).
+
+    """
+    with _stance_spans_lock:
+        known = _stance_spans.get(surfaces)
+        if known is not None:
+            _stance_spans.move_to_end(surfaces)
+            return known
+    parts = [_surface_force_generators(surface) for surface in surfaces]
+    points = np.vstack([p for p, _ in parts])
+    generators = np.vstack([g for _, g in parts])
+    centroid = points.mean(axis=0)  # of the corners (each repeated 4 times)
+    scale = max(float(np.max(np.linalg.norm(points - centroid, axis=1))), MIN_TORQUE_SCALE)
+    span = np.vstack([generators.T, cross_rows(points - centroid, generators).T / scale])
+    span /= np.linalg.norm(span, axis=0)
+    for array in (centroid, span):
+        array.setflags(write=False)
+    with _stance_spans_lock:
+        _stance_spans[surfaces] = (centroid, scale, span)
+        while len(_stance_spans) > STANCE_SPAN_CAPACITY:
+            _stance_spans.popitem(last=False)
+    return centroid, scale, span
 
 
 def compute_wrench_generators(surfaces: Sequence[ContactSurface]) -> np.ndarray:
@@ -394,7 +439,6 @@ def check_plan(sequence: ContactSequence, schedule: StanceSchedule, positions: n
     weight = mass * float(np.linalg.norm(gravity))  # [N]
     forces = -mass * (np.asarray(gravity, dtype=float) - accelerations)  # contact force [N]
     residuals = np.zeros(num_steps + 1)
-    per_surface = {}  # phase index -> (points, force generators), world frame
     for stance_index, stance in enumerate(schedule.stances):
         steps = np.flatnonzero(schedule.stance_of_step == stance_index)
         if not len(steps):
@@ -403,16 +447,8 @@ def check_plan(sequence: ContactSequence, schedule: StanceSchedule, positions: n
             torques = cross_rows(positions[steps], forces[steps])
             residuals[steps] = np.linalg.norm(np.hstack([forces[steps], torques]), axis=1)
             continue
-        for index in stance:
-            if index not in per_surface:
-                per_surface[index] = _surface_force_generators(sequence.phases[index].surface)
-        points = np.vstack([per_surface[index][0] for index in stance])
-        generators = np.vstack([per_surface[index][1] for index in stance])
-        centroid = points.mean(axis=0)  # of the corners (each repeated 4 times)
-        scale = max(float(np.max(np.linalg.norm(points - centroid, axis=1))),
-                    MIN_TORQUE_SCALE)
-        span = np.vstack([generators.T, cross_rows(points - centroid, generators).T / scale])
-        span /= np.linalg.norm(span, axis=0)
+        centroid, scale, span = _conditioned_stance_span(
+            tuple(sequence.phases[index].surface for index in stance))
         torques = cross_rows(positions[steps] - centroid, forces[steps]) / scale
         for step, wrench in zip(steps, np.hstack([forces[steps], torques])):
             residuals[step] = nnls(span, wrench)[1]

@@ -20,6 +20,7 @@ from giwc_planner.cones.giwc import compute_cone_distance
 from giwc_planner.exceptions import ContactError
 from giwc_planner.geometry.contact import make_surface
 from giwc_planner.geometry.schedule import compute_stance_schedule, ContactPhase, ContactSequence
+from giwc_planner.verify import contact_forces
 from giwc_planner.verify.contact_forces import (check_plan, check_trajectory,
                                                 compute_contact_wrench,
                                                 compute_realizability_residual,
@@ -247,3 +248,24 @@ def test_check_plan_rejects_wrong_shapes():
     sequence, schedule = _standing(_flat_feet())
     with pytest.raises(ContactError):
         check_plan(sequence, schedule, np.zeros((3, 3)), np.zeros((11, 3)), MASS, GRAVITY)
+
+
+def test_check_plan_spans_follow_the_surfaces_not_their_indices():
+    """A new surface at the same phase index is checked on its own span; the cache is bounded."""
+    positions = np.tile([0.0, 0.0, 0.7], (11, 1))
+    positions[:, 0] = np.linspace(0.0, 0.5, 11)  # walks over the second stance's feet
+    accelerations = np.zeros((11, 3))
+    near, _ = _standing(_flat_feet())
+    ahead = [make_surface([0.5 + x, 0.0, 0.0], [0.0, 0.0, math.pi / 2]) for x in (0.12, -0.12)]
+    far, schedule = _standing(ahead)
+    for sequence in (near, far, near):
+        check = check_plan(sequence, schedule, positions, accelerations, MASS, GRAVITY)
+        lp = check_trajectory(sequence, schedule, positions, accelerations[:-1], MASS, GRAVITY)
+        assert np.array_equal(check.residuals <= 1e-9, lp.residuals <= 1e-9)
+        assert not (check.residuals <= 1e-9).all() and (check.residuals <= 1e-9).any()
+    for offset in range(contact_forces.STANCE_SPAN_CAPACITY + 5):
+        moved = [make_surface([offset + 0.12, 0.0, 0.0]), make_surface([offset - 0.12, 0.0, 0.0])]
+        sequence, schedule = _standing(moved, 0.1)
+        check_plan(sequence, schedule, np.tile([offset, 0.0, 0.7], (2, 1)), np.zeros((2, 3)),
+                   MASS, GRAVITY)
+    assert len(contact_forces._stance_spans) <= contact_forces.STANCE_SPAN_CAPACITY
