@@ -51,6 +51,12 @@ COLCON = Path(sys.executable).parent / 'colcon'
 POLL_TIMEOUT_S = 45.0
 #: Bound of one short ``ros2`` command [s].
 CALL_TIMEOUT_S = 20.0
+#: ``--spin-time`` of the commands with ``--no-daemon`` [s]. Each spins a fresh node this long
+#: to see the graph, whether or not it found the target earlier (``ros2 param set`` twice),
+#: then waits up to its own timeouts for the node (1 s) and its services (5 s); a command
+#: that still missed it is run again by :meth:`Ros2Cli.run_until`, up to
+#: :data:`POLL_TIMEOUT_S`.
+SPIN_TIME = '0.5'
 
 
 def find_ros2() -> Optional[Path]:

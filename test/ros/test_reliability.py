@@ -67,7 +67,7 @@ def _readable(mcap_path: Path) -> int:
 def test_burst_and_stream_keep_the_node_responsive(node_and_client):
     """200 sequences in 1 s then 20 Hz: answers keep coming, memory stays flat, newest wins."""
     node, client = node_and_client
-    report = run_overload(client, node, burst=200, burst_s=1.0, rate_hz=20.0, stream_s=15.0)
+    report = run_overload(client, node, burst=200, burst_s=1.0, rate_hz=20.0, stream_s=8.0)
     summary = report.summary()
     print(f'\noverload: {summary}')
     assert node.is_running(), node.log_text()

@@ -29,7 +29,7 @@ import re
 
 from catkin_pkg.package import parse_package
 import pytest
-from ros2cli_harness import node_listed, Ros2Process
+from ros2cli_harness import node_listed, Ros2Process, SPIN_TIME
 
 NAMESPACE = 'robot1'
 NODE = f'/{NAMESPACE}/planner_node'
@@ -75,7 +75,7 @@ def test_ros2_run_with_installed_params(ros2cli, tmp_path):
          '-p', f'record_dir:={tmp_path / "recordings"}'],
         name='ros2_run', group_sigint=True, cwd=tmp_path)
     try:
-        ros2cli.run_until(['node', 'list', '--no-daemon', '--spin-time', '1'],
+        ros2cli.run_until(['node', 'list', '--no-daemon', '--spin-time', SPIN_TIME],
                           node_listed('/planner_node'), alive=node)
     finally:
         code = node.stop()
@@ -111,7 +111,7 @@ def launched(ros2cli, tmp_path_factory):
          f'params_file:={params}', 'use_sim_time:=true'],
         name='ros2_launch', group_sigint=False, cwd=work)
     try:
-        ros2cli.run_until(['node', 'list', '--no-daemon', '--spin-time', '1'],
+        ros2cli.run_until(['node', 'list', '--no-daemon', '--spin-time', SPIN_TIME],
                           node_listed(NODE), alive=launch)
         yield launch
     finally:
@@ -121,7 +121,7 @@ def launched(ros2cli, tmp_path_factory):
 def param_value(ros2cli, launch: Ros2Process, name: str) -> str:
     """Return ``ros2 param get`` of ``NODE``'s ``name``, polled until the node answers."""
     result = ros2cli.run_until(
-        ['param', 'get', '--no-daemon', '--spin-time', '2', NODE, name],
+        ['param', 'get', '--no-daemon', '--spin-time', SPIN_TIME, NODE, name],
         lambda r: r.returncode == 0 and 'value is:' in r.output, alive=launch)
     return result.output.strip()
 

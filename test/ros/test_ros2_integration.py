@@ -46,7 +46,7 @@ import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from ros2cli_harness import node_listed
+from ros2cli_harness import node_listed, SPIN_TIME
 from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
@@ -188,7 +188,7 @@ def sim_launch(ros2cli, tmp_path_factory):
         ['launch', 'giwc_planner', 'planner.launch.py', f'namespace:={NAMESPACE}',
          'use_sim_time:=true'], name='sim_launch', group_sigint=False, cwd=work)
     try:
-        ros2cli.run_until(['node', 'list', '--no-daemon', '--spin-time', '1'],
+        ros2cli.run_until(['node', 'list', '--no-daemon', '--spin-time', SPIN_TIME],
                           node_listed(NODE), alive=launch)
         world.wait_subscribed()
         yield launch, world, work
@@ -201,7 +201,7 @@ def test_param_describe_shows_descriptions_ranges_and_read_only(ros2cli, sim_lau
     """``ros2 param describe``: each parameter says what it is, its range, if read-only."""
     launch, _, _ = sim_launch
     result = ros2cli.run_until(
-        ['param', 'describe', '--no-daemon', '--spin-time', '2', NODE, 'mass', 'record_dir',
+        ['param', 'describe', '--no-daemon', '--spin-time', SPIN_TIME, NODE, 'mass', 'record_dir',
          'max_steps'], lambda r: r.returncode == 0 and 'Parameter name: mass' in r.output,
         alive=launch)
     text = result.output
@@ -222,11 +222,12 @@ def test_param_set_refuses_bad_values_with_the_reason(ros2cli, sim_launch):
                                   ('linear_solver', 'ma97', 'mumps'),  # names what loads
                                   ('record_dir', '/tmp/elsewhere', 'read-only')):
         result = ros2cli.run_until(
-            ['param', 'set', '--no-daemon', '--spin-time', '2', NODE, name, value],
+            ['param', 'set', '--no-daemon', '--spin-time', SPIN_TIME, NODE, name, value],
             lambda r: 'Setting parameter' in r.output, alive=launch)
         assert 'Setting parameter failed' in result.output, str(result)
         assert fragment in result.output, str(result)
-    after = ros2cli.run(['param', 'get', '--no-daemon', '--spin-time', '2', NODE, 'mass'])
+    after = ros2cli.run_until(['param', 'get', '--no-daemon', '--spin-time', SPIN_TIME, NODE,
+                               'mass'], lambda r: 'value is:' in r.output, alive=launch)
     assert 'Double value is: 50.0' in after.output, str(after)
 
 
@@ -247,8 +248,10 @@ def test_plan_on_simulated_time_seen_with_the_cli(ros2cli, sim_launch):
 
     # A best-effort com_state stamped in simulated time is fresh and starts the next plan;
     # one stamped in wall time is not (it lies decades ahead of the simulated clock).
-    result = ros2cli.run(['param', 'set', '--no-daemon', '--spin-time', '2', NODE,
-                          'com_state_timeout', '5.0'])
+    result = ros2cli.run_until(['param', 'set', '--no-daemon', '--spin-time', SPIN_TIME, NODE,
+                                'com_state_timeout', '5.0'],
+                               lambda r: 'Set' in r.output and 'parameter' in r.output,
+                               alive=launch)
     assert 'Set parameter successful' in result.output, str(result)
     position = (0.01, 0.02, 0.65)
     world.publish_state(position, world.sim_ns())
@@ -301,7 +304,7 @@ def test_remap_and_qos_override_with_ros2_run(ros2cli, tmp_path):
         name='ros2_run_remap', group_sigint=True, cwd=tmp_path)
     world = None
     try:
-        ros2cli.run_until(['node', 'list', '--no-daemon', '--spin-time', '1'],
+        ros2cli.run_until(['node', 'list', '--no-daemon', '--spin-time', SPIN_TIME],
                           node_listed('/robot2/planner_node'), alive=node)
         info = ros2cli.run_until(
             ['topic', 'info', '--verbose', '--no-daemon', '/robot2/com_state'],
