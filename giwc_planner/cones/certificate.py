@@ -21,13 +21,19 @@ else) propose face rows. :func:`certify_face_form` either proves that the rows i
 describe ``C`` exactly, ``P = {w : U w <= 0} = C``, or raises. Both directions:
 
 (i) ``C`` inside ``P``: every returned row is an exact facet of ``C``. Its generators on the
-    facet (its *members*) span a hyperplane exactly (integer rank 5, by an exact null space
-    in FLINT where there are more than five, by five linearly independent columns where
-    there are five), every other generator lies strictly on one side of it, and the row is
-    oriented so that they satisfy ``u . g < 0``. Signs are decided in floating point only
-    where the value is further from 0 than a bound on its rounding error (the error of the
-    computed unit normal is at most ``eps / sigma_5`` of its members, Wedin's theorem);
-    closer values are settled in exact integer arithmetic.
+    facet (its *members*) span a hyperplane exactly: five of them (the *pivots*, picked by
+    pivoted Gram-Schmidt) are linearly independent, by a 5-volume far above its rounding
+    error (or, below :data:`MIN_VOLUME`, by an exact null space of dimension 1 in FLINT),
+    and where there are more than five members each other member is an exact integer
+    combination of the pivots (at the generators' common scale, guessed in floating point
+    and checked in exact integer arithmetic) or else FLINT's exact integer rank of all of
+    them is 5. Every other generator lies strictly on one side of the hyperplane, and the row
+    is oriented so that they satisfy ``u . g < 0``. Signs are decided in floating point
+    only where the value is further from 0 than a bound on its rounding error: the row is
+    the unit normal of the pivots computed in floating point, whose error is at most
+    ``eps / sigma_5`` of the pivots (Wedin's theorem; the pivots span the same hyperplane
+    as all members), or the exact normal rounded; closer values are settled in exact
+    integer arithmetic (the exact normal of the pivots, FLINT).
 (ii) ``P`` inside ``C``, that is every extreme ray of ``P`` is in ``C``: the list of facets is
     complete. In a pointed, full-dimensional polyhedral cone every ridge (face of dimension
     4) lies in exactly two facets and the facet-ridge graph is connected, so a list of true
@@ -38,13 +44,26 @@ describe ``C`` exactly, ``P = {w : U w <= 0} = C``, or raises. Both directions:
     are its 4-subsets; those of a facet with more members (the rectangle's own facets are
     such) are its intersections with the other listed facets that have rank 4, and that
     this list of ridges is complete is proved by the same argument one dimension lower,
-    down to 2-dimensional faces (which have exactly two rays). Incidences are exact, so
-    no tolerance enters (ii).
+    down to 2-dimensional faces (which have exactly two rays, so two distinct listed rays
+    are both): the closure is checked at every level, the last one being that each ray of
+    each listed 2-face of a 3-face lies in a second listed 2-face of it (the 3-face's
+    polygon closes up). That a facet of a face lies in a second listed face of the same
+    parent is checked in a stronger form: the same member set is enumerated again among
+    the facets of a second face of that parent (an enumerated facet is a subset of its
+    face), counted by sorting. An intersection strictly inside another intersection of the
+    same face is a face of that one, not a facet, and is dropped (dropping can only make
+    the proof fail). A rank of at least ``d - 1`` of a ``d - 1``-face is read off
+    ``d - 1`` of its members already known to be linearly independent where there are
+    such (a subset of the pivots of a facet, of the members of a simplex face, or of the
+    pivots of an earlier rank test); otherwise it is tested. Incidences are exact, so no
+    tolerance enters (ii).
 
 Pointedness is checked (the facet normals have rank 6); force-closure stances, whose cone
 is all of R^6, are recognised earlier (:func:`giwc_planner.cones.giwc.compute_giwc`) and never
-reach here. The only numbers not exact are the returned rows themselves, the exact facet
-normals rounded to unit double rows (relative error 1e-16 per entry).
+reach here. The only numbers not exact are the returned rows themselves: the unit normal
+of a facet's pivots in floating point, within ``SIGN_FILTER / V`` of the exact one for
+pivots of 5-volume ``V`` (in practice about ``1e-16 / V``), or the exact normal rounded to
+a unit double row (relative error 1e-16 per entry).
 
 What this means in the units of the planner: the certified cone is the exact cone of the
 stance with its geometry rounded to about 1e-9 (see :mod:`giwc_planner.cones.exact_span`); in
@@ -68,9 +87,6 @@ from ..exceptions import ConeError
 #: (unit row, unit generator). Only seeds the exact incidences: a wrong candidate set fails
 #: the exact rank test, it is never accepted.
 CANDIDATE_TOLERANCE = 1e-7
-#: Singular values of unit columns below this count as rank deficient. Only used to keep
-#: or drop candidates; dropping a true face makes the proof fail, never pass.
-RANK_TOLERANCE = 1e-10
 #: Gram determinant of exactly ``r`` unit columns above which they surely have rank ``r``
 #: (then their smallest singular value is at least ``sqrt(1e-8 / r^(r-1))``, 1e-5 for 4).
 GRAM_TOLERANCE = 1e-8
@@ -87,6 +103,21 @@ EXACT_SIGN_FILTER = 1e-14
 #: least ``V / 25``, and the computed normal is within about ``10 eps`` over it of the exact
 #: one (Wedin); this is 20 times that.
 SIGN_FILTER = 1e-12
+#: Largest integer coefficient of the exact linear relations tried to prove a member on the
+#: hyperplane of its face's pivots (:func:`_prove_by_relations`).
+RELATION_COEFFICIENT = 1 << 20
+#: Float coefficients of such a relation within this of integers are tried as those integers
+#: (the integers are then checked exactly: a wrong guess only falls back to FLINT).
+RELATION_ROUNDING = 1e-6
+#: Faces of at most this many members try relations first (speed only: the large faces of
+#: coplanar contacts rarely have integer ones, and FLINT's rank proves them at once).
+RELATION_MEMBERS = 8
+#: Fewest such faces for which relations are tried (speed only: fewer do not repay the
+#: relations' fixed cost, about ten FLINT ranks).
+RELATION_FACES = 10
+#: Largest distance of two unit generators counted as the same ray (by
+#: :func:`_compute_extreme`, when exactly parallel generators share their smallest face).
+PARALLEL_TOLERANCE = 1e-9
 
 
 class CertificateError(ConeError):
@@ -106,8 +137,9 @@ class FaceCertificate:
     incidence : np.ndarray
         Shape (m, k), bool, the generators on each facet (exact).
     extreme : np.ndarray
-        Shape (k,), bool, the generators that are extreme rays of the cone (their facets'
-        normals have rank 5): the extreme rays of ``{U w <= 0}``.
+        Shape (k,), bool, the generators that are extreme rays of the cone (the facets
+        holding them meet in their ray alone, by the exact incidences): the extreme rays of
+        ``{U w <= 0}``.
     faces_checked : int
         Faces of every dimension whose facets were enumerated by the proof.
 
@@ -136,7 +168,13 @@ def _exact_normal(columns: List[list], members: np.ndarray) -> Optional[list]:
     return [basis[row, 0] for row in range(6)]
 
 
-def _pivoted_basis(stacked: np.ndarray, steps: int) -> Tuple[np.ndarray, np.ndarray]:
+def _exact_dot(normal: list, column: list) -> flint.fmpz:
+    """Return the exact dot product of two integer 6-vectors."""
+    return sum(a * b for a, b in zip(normal, column))
+
+
+def _pivoted_basis(stacked: np.ndarray, steps: int
+                   ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     Orthonormalize ``steps`` columns of each matrix, largest residual first (vectorized).
 
@@ -162,40 +200,190 @@ def _pivoted_basis(stacked: np.ndarray, steps: int) -> Tuple[np.ndarray, np.ndar
     rows = np.arange(len(stacked))
     pivots = np.zeros((len(stacked), steps), dtype=int)
     for step in range(steps):
-        norms = np.linalg.norm(residual, axis=1)  # (n, t)
+        norms = np.sqrt(np.einsum('nit,nit->nt', residual, residual))  # (n, t)
         pivot = np.argmax(norms, axis=1)
         pivots[:, step] = pivot
         norm = norms[rows, pivot]
         volume *= norm
         direction = residual[rows, :, pivot] / np.where(norm > 0.0, norm, 1.0)[:, None]
         basis[:, :, step] = direction
-        residual -= direction[:, :, None] * np.einsum('ni,nit->nt', direction, residual)[:, None]
+        if step + 1 < steps:
+            residual -= direction[:, :, None] * np.einsum('ni,nit->nt', direction,
+                                                          residual)[:, None]
     return basis, volume, pivots
 
 
-def _stack_members(members: np.ndarray, unit: np.ndarray, width: int) -> np.ndarray:
-    """Return the members' unit columns of each bool row, shape (n, 6, width), zero padded."""
-    stacked = np.zeros((len(members), 6, width))
+def _member_table(members: np.ndarray, width: int) -> np.ndarray:
+    """Return each bool row's member indices (n, width), padded with -1."""
+    table = np.full((len(members), width), -1)
     rows, cols = np.nonzero(members)
     slots = np.cumsum(members, axis=1)[rows, cols] - 1
-    stacked[rows, :, slots] = unit[:, cols].T
+    table[rows, slots] = cols
+    return table
+
+
+def _stack_members(table: np.ndarray, unit: np.ndarray) -> np.ndarray:
+    """Return the unit columns of a member table (n, t), shape (n, 6, t), zero padded."""
+    stacked = unit.T[table].transpose(0, 2, 1)
+    stacked[np.broadcast_to((table < 0)[:, None, :], stacked.shape)] = 0.0
     return stacked
 
 
-def _compute_normals(candidates: np.ndarray, span: ExactSpan):
+def _prove_exact_normals(rows: np.ndarray, table: np.ndarray, pivots: np.ndarray,
+                         counts: np.ndarray, span: ExactSpan) -> dict:
     """
-    Return each proposed face's unit normal, the error bound of its signs, exact normals.
+    Prove in FLINT that the members of faces ``rows`` span a hyperplane exactly.
 
-    Five members of 5-volume above :data:`MIN_VOLUME` (picked by pivoted Gram-Schmidt)
-    give the normal in floating point, with sign bound ``SIGN_FILTER / volume``. A face
-    with more members, or a smaller volume, gets its exact normal from FLINT (which proves
-    that all its members span one hyperplane exactly), rounded to floating point, with
-    sign bound :data:`EXACT_SIGN_FILTER`.
+    The exact null space of a face's five pivots must be 1-dimensional and every other
+    member orthogonal to it.
+
+    Returns
+    -------
+    dict
+        ``{face: exact integer normal}``.
+
+    """
+    exact = {}
+    for row in rows:
+        members = table[row, :counts[row]]
+        normal = _exact_normal(span.columns, pivots[row])
+        if normal is None or any(_exact_dot(normal, span.columns[j]) != 0
+                                 for j in np.setdiff1d(members, pivots[row])):
+            raise CertificateError(f'the {counts[row]} generators of a proposed face do not '
+                                   'lie on one hyperplane exactly')
+        exact[row] = normal
+    return exact
+
+
+def _prove_rank_five(rows: np.ndarray, table: np.ndarray, counts: np.ndarray,
+                     span: ExactSpan):
+    """
+    Prove by FLINT's exact integer rank that the members of faces ``rows`` have rank 5.
+
+    Raises
+    ------
+    CertificateError
+        If some face's members do not.
+
+    """
+    columns = span.columns
+    for row in rows:
+        if flint.fmpz_mat([columns[j] for j in table[row, :counts[row]]]).rank() != 5:
+            raise CertificateError(f'the {counts[row]} generators of a proposed face do not '
+                                   'lie on one hyperplane exactly')
+
+
+def _pack_integers(columns: List[list], slot: int) -> np.ndarray:
+    """
+    Return each integer 6-vector as one integer with entry ``e`` at bit ``slot * e``.
+
+    A sum of such integers is 0 exactly when the same sum of the vectors is, provided its
+    entries are below ``2**(slot - 1)`` in magnitude (balanced digits in base ``2**slot``
+    are unique). Shape (n,), Python integers (dtype object).
+    """
+    packed = np.empty(len(columns), dtype=object)
+    shifts = [slot * entry for entry in range(6)]
+    packed[:] = [sum(v << shift for v, shift in zip(column, shifts)) for column in columns]
+    return packed
+
+
+def _relation_guesses(rows: np.ndarray, table: np.ndarray, pivots: np.ndarray,
+                      basis: np.ndarray, span: ExactSpan, norms: np.ndarray):
+    """
+    Guess integer coefficients expressing each extra member of faces ``rows`` by its pivots.
+
+    Solves ``g_j = sum_i c_i g_i`` (generators at the common scale, norms ``norms``, (k,))
+    in floating point, in the face's orthonormal pivot basis ``basis`` (m, 6, 5), and
+    rounds.
 
     Returns
     -------
     tuple
-        Unit normals (m, 6), sign bounds (m,), and ``{face: exact integer normal}``.
+        ``(face, extra, coefficients, integral)``: per (face, extra member) pair, the face
+        (p,), the member (p,), the rounded coefficients (p, 5) and whether they are
+        integers within :data:`RELATION_ROUNDING` and :data:`RELATION_COEFFICIENT`.
+
+    """
+    members = table[rows]
+    extra = (members >= 0) & ~np.any(members[:, :, None] == pivots[rows][:, None, :], axis=2)
+    index, slot = np.nonzero(extra)
+    face, member = rows[index], members[index, slot]
+    # The pivots in their own orthonormal basis: a triangular (r, 5, 5), inverted per face.
+    inverse = np.linalg.inv(np.einsum('ris,irt->rst', basis[rows], span.unit[:, pivots[rows]]))
+    rhs = np.einsum('pis,ip->ps', basis[face], span.unit[:, member])
+    scaled = np.einsum('pst,pt->ps', inverse[index], rhs)
+    pivot = pivots[face]  # (p, 5)
+    coefficients = scaled * norms[member][:, None] / norms[pivot]
+    rounded = np.round(coefficients)
+    integral = np.all((np.abs(coefficients - rounded) <= RELATION_ROUNDING)
+                      & (np.abs(rounded) <= RELATION_COEFFICIENT), axis=1)
+    return face, member, rounded.astype(np.int64), integral
+
+
+def _prove_by_relations(rows: np.ndarray, table: np.ndarray, pivots: np.ndarray,
+                        basis: np.ndarray, span: ExactSpan) -> np.ndarray:
+    """
+    Return which faces ``rows`` have every member in the span of their pivots, exactly.
+
+    A member ``g_j`` is proved there by an exact integer relation ``g_j = sum_i c_i g_i``
+    over the pivots at the common scale of ``span.scales`` (the rectangle's corners and
+    edges satisfy such relations with coefficients 0 and +-1): the coefficients are
+    guessed in floating point, rounded, and the relation is checked in exact integer
+    arithmetic, all six entries at once as one integer (:func:`_pack_integers`, entries
+    below ``2**(slot - 1)`` as ``|c_i| <= RELATION_COEFFICIENT``).
+
+    Returns
+    -------
+    np.ndarray
+        Shape (len(rows),), bool; False where some relation is not integral or not exact
+        (left to FLINT's rank).
+
+    """
+    proved = np.zeros(len(table), dtype=bool)
+    if span.scales is None or not len(rows):
+        return proved[rows]
+    norms = np.zeros(span.num_generators)
+    used = np.unique(table[rows][table[rows] >= 0])
+    norms[used] = np.linalg.norm(np.array([span.columns[j] for j in used], dtype=float),
+                                 axis=1) * np.array([float(span.scales[j]) for j in used])
+    face, member, coefficients, integral = _relation_guesses(rows, table, pivots, basis, span,
+                                                             norms)
+    proved[rows] = True
+    proved[face[~integral]] = False
+    pairs = np.flatnonzero(proved[face])
+    if not len(pairs):
+        return proved[rows]
+    used = np.unique(np.concatenate([member[pairs], pivots[face[pairs]].ravel()]))
+    # Entries are at most the columns' norms (float, within 1e-15 relative: 2 bits spare).
+    bits = int(np.ceil(np.log2(np.max(norms[used])))) + 2
+    packed = np.empty(span.num_generators, dtype=object)
+    packed[used] = _pack_integers([span.columns[j] for j in used],
+                                  bits + RELATION_COEFFICIENT.bit_length() + 4)
+    packed[used] *= np.array([span.scales[j] for j in used], dtype=object)
+    totals = np.sum(coefficients[pairs].astype(object) * packed[pivots[face[pairs]]], axis=1)
+    proved[face[pairs][totals != packed[member[pairs]]]] = False
+    return proved[rows]
+
+
+def _compute_normals(candidates: np.ndarray, span: ExactSpan):
+    """
+    Return each face's unit normal, the error bound of its signs, exact normals, pivots.
+
+    Five members (the pivots, picked by pivoted Gram-Schmidt) of 5-volume above
+    :data:`MIN_VOLUME` give the normal in floating point, with sign bound
+    ``SIGN_FILTER / volume``; where there are more members, they must span the pivots'
+    hyperplane: each one by an exact integer relation with the pivots
+    (:func:`_prove_by_relations`, faces of at most :data:`RELATION_MEMBERS`, if
+    :data:`RELATION_FACES` or more), or else FLINT's exact rank of all of them is 5. Pivots
+    of smaller volume get their exact normal from FLINT (a 1-dimensional exact null
+    space, which also proves them independent), every other member checked exactly
+    against it, rounded to floating point, with sign bound :data:`EXACT_SIGN_FILTER`.
+
+    Returns
+    -------
+    tuple
+        Unit normals (m, 6), sign bounds (m,), ``{face: exact integer normal}`` and the
+        pivots' generator indices (m, 5), linearly independent.
 
     Raises
     ------
@@ -206,32 +394,36 @@ def _compute_normals(candidates: np.ndarray, span: ExactSpan):
     counts = candidates.sum(axis=1)
     if np.any(counts < 5):
         raise CertificateError('a proposed face holds fewer than 5 generators')
-    basis, volume, pivots = _pivoted_basis(
-        _stack_members(candidates, span.unit, int(counts.max())), 5)
+    table = _member_table(candidates, int(counts.max()))
+    basis, volume, positions = _pivoted_basis(_stack_members(table, span.unit), 5)
+    pivots = np.take_along_axis(table, positions, axis=1)
     # The normal: the coordinate axis with the largest part off the basis, projected.
     complement = np.eye(6)[None] - np.einsum('nis,njs->nij', basis, basis)
-    axis = np.argmax(np.linalg.norm(complement, axis=1), axis=1)
+    axis = np.argmax(np.einsum('nij,nij->nj', complement, complement), axis=1)
     normals = complement[np.arange(len(candidates)), :, axis]
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     bounds = SIGN_FILTER / np.maximum(volume, MIN_VOLUME)
-    exact = {}
-    for row in np.flatnonzero((counts > 5) | (volume <= MIN_VOLUME)):
-        members = np.flatnonzero(candidates[row])
-        normal = _exact_normal(span.columns, members[pivots[row]])
-        if normal is None or any(sum(a * b for a, b in zip(normal, span.columns[j])) != 0
-                                 for j in np.delete(members, pivots[row])):
-            raise CertificateError(f'the {counts[row]} generators of a proposed face do not '
-                                   'lie on one hyperplane exactly')
-        exact[row] = normal
+    small = volume <= MIN_VOLUME
+    exact = _prove_exact_normals(np.flatnonzero(small), table, pivots, counts, span)
+    for row, normal in exact.items():
         normals[row] = _to_unit(normal)
         bounds[row] = EXACT_SIGN_FILTER
-    return normals, bounds, exact
+    larger = np.flatnonzero(~small & (counts > 5))
+    tried = larger[counts[larger] <= RELATION_MEMBERS]
+    proved = np.zeros(len(candidates), dtype=bool)
+    if len(tried) >= RELATION_FACES:
+        proved[tried] = _prove_by_relations(tried, table, pivots, basis, span)
+    _prove_rank_five(larger[~proved[larger]], table, counts, span)
+    return normals, bounds, exact, pivots
 
 
 def _orient(candidates: np.ndarray, normals: np.ndarray, bounds: np.ndarray, exact: dict,
-            span: ExactSpan) -> np.ndarray:
+            pivots: np.ndarray, span: ExactSpan) -> np.ndarray:
     """
     Decide every generator's side of every face exactly; orient the normals in place.
+
+    Values within a face's sign bound are decided by the exact normal of its pivots
+    (computed here where ``exact`` lacks it).
 
     Returns
     -------
@@ -249,9 +441,9 @@ def _orient(candidates: np.ndarray, normals: np.ndarray, bounds: np.ndarray, exa
     undecided = ~candidates & (np.abs(values) <= bounds[:, None])
     for face, generator in zip(*np.nonzero(undecided)):
         if face not in exact:
-            exact[face] = _exact_normal(span.columns, np.flatnonzero(candidates[face]))
+            exact[face] = _exact_normal(span.columns, pivots[face])
         normal = exact[face]
-        value = sum(a * b for a, b in zip(normal, span.columns[generator]))
+        value = _exact_dot(normal, span.columns[generator])
         if value == 0:
             incidence[face, generator] = True
         else:
@@ -286,16 +478,76 @@ def _count(words: np.ndarray) -> np.ndarray:
     return np.bitwise_count(words).sum(axis=1, dtype=np.int64)
 
 
+def _stable_order(keys: np.ndarray) -> np.ndarray:
+    """Return a stable sorting permutation of int keys (n,), without sorting sorted keys."""
+    if len(keys) < 2 or np.all(keys[1:] >= keys[:-1]):
+        return np.arange(len(keys))
+    return np.argsort(keys, kind='stable')
+
+
+def _sort_rows(keys: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Sort the rows of a uint64 array (n, c), stably.
+
+    Returns
+    -------
+    tuple
+        ``(order, starts)``: the sorting permutation (n,) and a bool mask (n,) of the
+        sorted positions that start a run of equal rows.
+
+    """
+    if keys.shape[1] > 1:
+        order = np.lexsort(keys.T[::-1])
+    else:
+        order = np.argsort(keys[:, 0], kind='stable')
+    ordered = keys[order]
+    starts = np.ones(len(keys), dtype=bool)
+    starts[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
+    return order, starts
+
+
+def _prefixed(prefix: np.ndarray, words: np.ndarray, k: int) -> np.ndarray:
+    """
+    Return rows keyed by a non-negative int ``prefix`` (n,) and packed words (n, W).
+
+    One uint64 column ``prefix << k | word`` where that fits (one word, ``prefix`` below
+    ``2**(64 - k)``), else the prefix as a leading column: shape (n, 1) or (n, 1 + W).
+    """
+    if words.shape[1] == 1 and k < 64 and (not len(prefix) or int(prefix.max()) < 1 << (64 - k)):
+        return (prefix[:, None].astype(np.uint64) << np.uint64(k)) | words
+    return np.hstack([prefix[:, None].astype(np.uint64), words])
+
+
 def _first_rows(words: np.ndarray) -> np.ndarray:
     """Return, for each packed row, the index of the first row equal to it."""
-    width = words.dtype.itemsize * words.shape[1]
-    keys = np.ascontiguousarray(words).view(np.dtype((np.void, width))).ravel()
-    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    return first[inverse.ravel()]
+    if not len(words):
+        return np.zeros(0, dtype=int)
+    order, starts = _sort_rows(words)
+    first = np.empty(len(words), dtype=int)
+    first[order] = order[starts][np.cumsum(starts) - 1]
+    return first
+
+
+def _all_repeated(keys: np.ndarray) -> bool:
+    """Return whether every row of a uint64 array (n, c) occurs at least twice."""
+    if not len(keys):
+        return True
+    _, starts = _sort_rows(keys)
+    return bool(np.min(np.diff(np.append(np.flatnonzero(starts), len(keys)))) >= 2)
+
+
+def _bits(indices: np.ndarray, words: int) -> np.ndarray:
+    """Return packed rows (n, words) holding the distinct generator indices of each row (n, r)."""
+    packed = np.zeros((len(indices), words), dtype=np.uint64)
+    bits = np.left_shift(np.uint64(1), (indices % 64).astype(np.uint64))
+    for word in range(words):
+        packed[:, word] = np.sum(np.where(indices // 64 == word, bits, np.uint64(0)), axis=1,
+                                 dtype=np.uint64)  # distinct bits: the sum is their union
+    return packed
 
 
 def _has_rank(words: np.ndarray, rank: int, span: ExactSpan,
-              dependent_volume: float) -> np.ndarray:
+              dependent_volume: float) -> Tuple[np.ndarray, np.ndarray]:
     """
     Return, per packed row of members, whether their generators have rank >= ``rank``.
 
@@ -303,51 +555,154 @@ def _has_rank(words: np.ndarray, rank: int, span: ExactSpan,
     Gram determinant above :data:`GRAM_TOLERANCE` (far above its rounding error); False
     when their volume is below ``dependent_volume`` (rounding level), which at worst drops
     a true face and makes the proof fail; FLINT's exact rank in between.
-    """
-    if not len(words):
-        return np.zeros(0, dtype=bool)
-    members = _unpack(words, span.num_generators)
-    counts = members.sum(axis=1)
-    result = counts >= rank
-    if np.any(result):
-        width = max(int(counts.max()), rank)
-        _, volume, _ = _pivoted_basis(_stack_members(members[result], span.unit, width), rank)
-        undecided = np.flatnonzero(result)[(volume ** 2 <= GRAM_TOLERANCE)
-                                           & (volume > dependent_volume)]
-        result[result] = volume ** 2 > GRAM_TOLERANCE
-        for row in undecided:
-            columns = [span.columns[j] for j in np.flatnonzero(members[row])]
-            result[row] = flint.fmpz_mat(columns).rank() >= rank
-    return result
-
-
-def _expand_groups(group: np.ndarray, rows: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
-    """
-    Pair each of ``rows`` with every other face of its group.
 
     Returns
     -------
     tuple
-        ``(index, sibling)``: positions into ``rows`` and the sibling face of each pair.
+        Shape (n,) bool, the answers, and shape (n, W) packed, members proved linearly
+        independent: the ``rank`` picked ones where floating point decided, none otherwise.
 
     """
-    if not np.any(group != group[0]):  # one group: every face is a sibling
-        index, sibling = np.divmod(np.arange(len(rows) * len(group)), len(group))
-        keep = sibling != rows[index]
-        return index[keep], sibling[keep]
-    order = np.argsort(group, kind='stable')
+    independent = np.zeros_like(words)
+    counts = _count(words)
+    result = np.zeros(len(words), dtype=bool)
+    rows = np.flatnonzero(counts >= rank)
+    if not len(rows):
+        return result, independent
+    members = _unpack(words[rows], span.num_generators)
+    table = _member_table(members, int(counts[rows].max()))
+    _, volume, positions = _pivoted_basis(_stack_members(table, span.unit), rank)
+    surely = volume ** 2 > GRAM_TOLERANCE
+    result[rows] = surely
+    independent[rows[surely]] = _bits(np.take_along_axis(table[surely], positions[surely],
+                                                         axis=1), words.shape[1])
+    for row in np.flatnonzero(~surely & (volume > dependent_volume)):
+        columns = [span.columns[j] for j in np.flatnonzero(members[row])]
+        result[rows[row]] = flint.fmpz_mat(columns).rank() >= rank
+    return result, independent
+
+
+def _pairs_within(group: np.ndarray, rows: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Pair each of ``rows`` with every other row of equal ``group`` (n,).
+
+    Returns
+    -------
+    tuple
+        ``(index, partner)``: positions into ``rows`` and the partner row of each pair.
+
+    """
+    order = _stable_order(group)
     starts = np.searchsorted(group[order], group[rows])
     sizes = np.searchsorted(group[order], group[rows], side='right') - starts
     index = np.repeat(np.arange(len(rows)), sizes)
     offsets = np.arange(len(index)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-    sibling = order[np.repeat(starts, sizes) + offsets]
-    keep = sibling != rows[index]
-    return index[keep], sibling[keep]
+    partner = order[np.repeat(starts, sizes) + offsets]
+    keep = partner != rows[index]
+    return index[keep], partner[keep]
 
 
-def _enumerate_facets(faces: np.ndarray, group: np.ndarray, dim: int, unique: np.ndarray,
-                      span: ExactSpan, dependent_volume: float
-                      ) -> Tuple[np.ndarray, np.ndarray]:
+def _sibling_intersections(faces: np.ndarray, group: np.ndarray, rows: np.ndarray,
+                           size: int) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    Intersect each of ``rows`` with every other face of its group; keep those of ``size``+.
+
+    Returns
+    -------
+    tuple
+        ``(owner, sibling, intersections)``: the face of ``rows`` (p,), the other face
+        (p,) and their packed common members (p, W), pair by pair, owners in the order of
+        ``rows``.
+
+    """
+    if not np.any(group != group[0]):  # one group: every face is a sibling, as a table
+        common = faces[rows][:, None, :] & faces[None, :, :]  # (r, n, W)
+        keep = np.bitwise_count(common).sum(axis=2, dtype=np.int64) >= size
+        keep[np.arange(len(rows)), rows] = False
+        index, sibling = np.nonzero(keep)
+        return rows[index], sibling, common[index, sibling]
+    index, sibling = _pairs_within(group, rows)
+    owner = rows[index]
+    common = faces[owner] & faces[sibling]
+    keep = _count(common) >= size
+    return owner[keep], sibling[keep], common[keep]
+
+
+def _are_maximal(words: np.ndarray, owner: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """
+    Return whether each of ``rows`` lies strictly inside no other row of the same owner.
+
+    Parameters
+    ----------
+    words : np.ndarray
+        Shape (p, W), packed member sets.
+    owner : np.ndarray
+        Shape (p,), int, the face each belongs to.
+    rows : np.ndarray
+        Shape (r,), int, the rows asked about.
+
+    Returns
+    -------
+    np.ndarray
+        Shape (r,), bool.
+
+    """
+    index, partner = _pairs_within(owner, rows)
+    inner, outer = words[rows[index]], words[partner]
+    inside = np.all((inner & outer) == inner, axis=1) & np.any(inner != outer, axis=1)
+    maximal = np.ones(len(rows), dtype=bool)
+    maximal[index[inside]] = False
+    return maximal
+
+
+def _drop_each_member(faces: np.ndarray, dim: int, k: int) -> np.ndarray:
+    """Return the packed subsets (n dim, W) of ``dim``-member faces missing one member each."""
+    _, cols = np.nonzero(_unpack(faces, k))  # dim members per face, row by row
+    subsets = np.repeat(faces, dim, axis=0)
+    rows = np.arange(len(subsets))
+    subsets[rows, cols // 64] ^= np.left_shift(np.uint64(1), (cols % 64).astype(np.uint64))
+    return subsets
+
+
+def _intersection_facets(faces: np.ndarray, independent: np.ndarray, group: np.ndarray,
+                         dim: int, other: np.ndarray, span: ExactSpan,
+                         dependent_volume: float
+                         ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    Return the facets of faces ``other``: intersections with their siblings of rank dim - 1.
+
+    The rank is read off ``dim - 1`` members known to be independent in either face where
+    there are such; an intersection strictly inside another one of the same face is not a
+    facet of it (it is a face of that smaller face) and is dropped; the rest are tested by
+    :func:`_has_rank`.
+
+    Returns
+    -------
+    tuple
+        ``(facets, owner, independent)``, as :func:`_enumerate_facets`.
+
+    """
+    owner, sibling, intersections = _sibling_intersections(faces, group, other, dim - 1)
+    keyed = _prefixed(owner, intersections, span.num_generators)
+    distinct = np.flatnonzero(_first_rows(keyed) == np.arange(len(keyed)))
+    owner, sibling, intersections = owner[distinct], sibling[distinct], intersections[distinct]
+    known = intersections & independent[owner]
+    ranked = _count(known) >= dim - 1
+    known_sibling = intersections & independent[sibling]
+    by_sibling = ~ranked & (_count(known_sibling) >= dim - 1)
+    known[by_sibling] = known_sibling[by_sibling]
+    ranked |= by_sibling
+    rest = np.flatnonzero(~ranked)
+    # Inside another intersection of the same face: a face of that one, not of rank dim - 1.
+    rest = rest[_are_maximal(intersections, owner, rest)]
+    ranked[rest], known[rest] = _has_rank(intersections[rest], dim - 1, span, dependent_volume)
+    return intersections[ranked], owner[ranked], known[ranked]
+
+
+def _enumerate_facets(faces: np.ndarray, independent: np.ndarray, group: np.ndarray,
+                      dim: int, unique: np.ndarray, span: ExactSpan,
+                      dependent_volume: float
+                      ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """
     Enumerate the facets of the faces of one level (dimension ``dim``).
 
@@ -360,6 +715,8 @@ def _enumerate_facets(faces: np.ndarray, group: np.ndarray, dim: int, unique: np
     ----------
     faces : np.ndarray
         Shape (n, W), packed members of each face.
+    independent : np.ndarray
+        Shape (n, W), packed members of each face known to be linearly independent.
     group : np.ndarray
         Shape (n,), int, the parent of each face.
     dim : int
@@ -374,87 +731,80 @@ def _enumerate_facets(faces: np.ndarray, group: np.ndarray, dim: int, unique: np
     Returns
     -------
     tuple
-        ``(facets, owner)``: packed members of each facet found, shape (f, W), and the
-        row of ``faces`` it belongs to, shape (f,), int.
+        ``(facets, owner, independent)``: packed members of each facet found, shape
+        (f, W), the row of ``faces`` it belongs to, shape (f,), int, sorted, and packed
+        members of each facet known to be linearly independent, shape (f, W).
 
     """
     counts = _count(faces)
-    blocks, owners = [], []
+    blocks, owners, knowns = [], [], []
     simplex = np.flatnonzero(unique & (counts == dim))
     if len(simplex):
-        members = _unpack(faces[simplex], span.num_generators)
-        _, cols = np.nonzero(members)  # dim members per face, row by row
-        subsets = np.repeat(members, dim, axis=0)
-        subsets[np.arange(len(subsets)), cols] = False
-        blocks.append(_pack(subsets))
+        # A simplex's members are independent, so are those of each of its facets.
+        subsets = _drop_each_member(faces[simplex], dim, span.num_generators)
+        blocks += [subsets]
         owners.append(np.repeat(simplex, dim))
+        knowns.append(subsets)
     other = np.flatnonzero(unique & (counts > dim))
     if len(other):
-        index, sibling = _expand_groups(group, other)
-        owner = other[index]
-        intersections = faces[owner] & faces[sibling]
-        keep = _count(intersections) >= dim - 1
-        owner, intersections = owner[keep], intersections[keep]
-        keyed = np.hstack([owner[:, None].astype(np.uint64), intersections])
-        distinct = np.flatnonzero(_first_rows(keyed) == np.arange(len(keyed)))
-        owner, intersections = owner[distinct], intersections[distinct]
-        keep = _has_rank(intersections, dim - 1, span, dependent_volume)
-        blocks.append(intersections[keep])
-        owners.append(owner[keep])
+        facets, owner, known = _intersection_facets(faces, independent, group, dim, other,
+                                                    span, dependent_volume)
+        blocks.append(facets)
+        owners.append(owner)
+        knowns.append(known)
     if not blocks:
-        return np.zeros((0, faces.shape[1]), dtype=np.uint64), np.zeros(0, dtype=int)
-    return np.vstack(blocks), np.concatenate(owners)
+        empty = np.zeros((0, faces.shape[1]), dtype=np.uint64)
+        return empty, np.zeros(0, dtype=int), empty
+    owner = np.concatenate(owners)
+    order = _stable_order(owner)  # by owner: the next level's groups come sorted
+    return np.vstack(blocks)[order], owner[order], np.vstack(knowns)[order]
 
 
-def _check_closed(faces: np.ndarray, group: np.ndarray, representative: np.ndarray,
-                  facets: np.ndarray, owner: np.ndarray):
+def _check_closed(group: np.ndarray, representative: np.ndarray, facets: np.ndarray,
+                  owner: np.ndarray, k: int):
     """
-    Check that each facet of each face lies in a second face of the same group.
+    Check that each facet of each face is a facet of a second face of the same group.
+
+    Each (group, facet) pair must occur at least twice over the faces of the level (the
+    faces of a group are distinct and so are the facets listed for one face).
 
     Parameters
     ----------
-    faces, group : np.ndarray
-        The level's packed faces (n, W) and their groups (n,).
+    group : np.ndarray
+        Shape (n,), the parent of each face of the level.
     representative : np.ndarray
         Shape (n,), the row whose facets stand for each face's (equal members).
     facets, owner : np.ndarray
         The facets found (f, W) and the representative each belongs to (f,).
+    k : int
+        Number of generators.
 
     Raises
     ------
     CertificateError
-        If one does not.
+        If one is not.
 
     """
-    order = np.argsort(owner, kind='stable')
-    starts = np.searchsorted(owner[order], representative)
-    lengths = np.searchsorted(owner[order], representative, side='right') - starts
-    face = np.repeat(np.arange(len(faces)), lengths)
-    offsets = np.arange(len(face)) - np.repeat(np.cumsum(lengths) - lengths, lengths)
-    facet = order[np.repeat(starts, lengths) + offsets]
-    if not np.any(group != group[0]):
-        # One group (the cone's facets): containment of all pairs at once, as a product.
-        k = 64 * faces.shape[1]
-        members = _unpack(facets[facet], k).astype(np.float32)
-        shared = members @ _unpack(faces, k).T.astype(np.float32)  # (pairs, n)
-        held = shared == members.sum(axis=1)[:, None]
-        held[np.arange(len(face)), face] = False
-        covered = np.any(held, axis=1)
+    if np.array_equal(representative, np.arange(len(representative))):
+        face, facet = owner, np.arange(len(owner))
     else:
-        # Every (face, one of its facets) pair against every other face of its group.
-        index, sibling = _expand_groups(group, face)
-        members = facets[facet[index]]
-        held = np.all((members & faces[sibling]) == members, axis=1)
-        covered = np.zeros(len(face), dtype=bool)
-        covered[index[held]] = True
-    if not np.all(covered):
+        order = _stable_order(owner)
+        starts = np.searchsorted(owner[order], representative)
+        lengths = np.searchsorted(owner[order], representative, side='right') - starts
+        face = np.repeat(np.arange(len(representative)), lengths)
+        offsets = np.arange(len(face)) - np.repeat(np.cumsum(lengths) - lengths, lengths)
+        facet = order[np.repeat(starts, lengths) + offsets]
+    if not _all_repeated(_prefixed(group[face], facets[facet], k)):
         raise CertificateError('a facet of a face lies in no second face: the face form '
                                'misses a facet')
 
 
-def _prove_complete(incidence: np.ndarray, span: ExactSpan, dependent_volume: float) -> int:
+def _prove_complete(incidence: np.ndarray, independent: np.ndarray, span: ExactSpan,
+                    dependent_volume: float) -> int:
     """
     Prove (ii): the exact facets (bool incidences, (m, k)) are all facets of the cone.
+
+    ``independent`` (bool, (m, k)) holds linearly independent members of each facet.
 
     Returns
     -------
@@ -467,32 +817,43 @@ def _prove_complete(incidence: np.ndarray, span: ExactSpan, dependent_volume: fl
         If some face's facets do not close up.
 
     """
-    faces, group, dim, checked = _pack(incidence), np.zeros(len(incidence), dtype=int), 5, 0
+    faces, known = _pack(incidence), _pack(independent)
+    group, dim, checked = np.zeros(len(incidence), dtype=int), 5, 0
     while len(faces) and dim >= 2:
         representative = _first_rows(faces)
         unique = representative == np.arange(len(faces))
-        found, owner = _enumerate_facets(faces, group, dim, unique, span, dependent_volume)
+        found, owner, found_known = _enumerate_facets(faces, known, group, dim, unique, span,
+                                                      dependent_volume)
         checked += int(unique.sum())
         per_face = np.bincount(owner, minlength=len(faces))[representative]
         if np.any(per_face < 2):
             raise CertificateError(f'a {dim}-dimensional face has fewer than two facets')
-        if dim > 2:  # the facets of a ray (the apex) lie in every other ray
-            _check_closed(faces, group, representative, found, owner)
+        # Down to the rays of the 2-faces: they close up each 3-face's polygon of 2-faces.
+        _check_closed(group, representative, found, owner, span.num_generators)
         expand = unique & (_count(faces) > dim)
         rows = expand[owner]
-        faces, group, dim = found[rows], owner[rows], dim - 1
+        faces, known, group, dim = found[rows], found_known[rows], owner[rows], dim - 1
     return checked
 
 
-def _compute_extreme(normals: np.ndarray, incidence: np.ndarray) -> np.ndarray:
-    """Return which generators are extreme rays: the normals of their facets have rank 5."""
-    counts = incidence.sum(axis=0)
-    stacked = np.zeros((incidence.shape[1], max(int(counts.max()), 5), 6))
-    rows, cols = np.nonzero(incidence.T)
-    slots = np.cumsum(incidence.T, axis=1)[rows, cols] - 1
-    stacked[rows, slots, :] = normals[cols]
-    singular = np.linalg.svd(stacked, compute_uv=False)
-    return singular[:, 4] > 1e-9
+def _compute_extreme(incidence: np.ndarray, unit: np.ndarray) -> np.ndarray:
+    """
+    Return which generators are extreme rays, from the exact incidences (m, k).
+
+    A generator's smallest face is the intersection of the facets holding it (the whole
+    cone if none does); it is a ray when it holds that generator alone, or only
+    generators parallel to it (unit columns ``unit``, (6, k), within
+    :data:`PARALLEL_TOLERANCE`).
+    """
+    words = _pack(incidence)  # (m, W)
+    held = np.where(incidence.T[:, :, None], words[None], ~np.uint64(0))  # (k, m, W)
+    smallest = _unpack(np.bitwise_and.reduce(held, axis=1), incidence.shape[1])  # (k, k)
+    extreme = smallest.sum(axis=1) == 1
+    shared = np.flatnonzero(~extreme & np.any(incidence, axis=0))
+    if len(shared):
+        gaps = np.linalg.norm(unit[:, None, :] - unit[:, shared, None], axis=0)  # (s, k)
+        extreme[shared] = np.all(~smallest[shared] | (gaps <= PARALLEL_TOLERANCE), axis=1)
+    return extreme
 
 
 def certify_face_form(faces: np.ndarray, span: ExactSpan,
@@ -533,12 +894,14 @@ def certify_face_form(faces: np.ndarray, span: ExactSpan,
         raise CertificateError('no face proposed')
     candidates = (faces @ span.unit) >= -CANDIDATE_TOLERANCE if incidence is None \
         else np.asarray(incidence, dtype=bool)
-    normals, bounds, exact = _compute_normals(candidates, span)
-    incidence = _orient(candidates, normals, bounds, exact, span)
-    first = np.flatnonzero(_first_rows(incidence) == np.arange(len(incidence)))
-    normals, incidence = normals[first], incidence[first]
+    normals, bounds, exact, pivots = _compute_normals(candidates, span)
+    incidence = _orient(candidates, normals, bounds, exact, pivots, span)
+    first = np.flatnonzero(_first_rows(_pack(incidence)) == np.arange(len(incidence)))
+    normals, incidence, pivots = normals[first], incidence[first], pivots[first]
     singular = np.linalg.svd(normals, compute_uv=False)
     if len(singular) < 6 or singular[-1] <= 1e-9 * singular[0]:
         raise CertificateError('the facet normals do not have rank 6: the cone is not pointed')
-    checked = _prove_complete(incidence, span, dependent_volume)
-    return FaceCertificate(normals, incidence, _compute_extreme(normals, incidence), checked)
+    independent = np.zeros_like(incidence)
+    independent[np.arange(len(first))[:, None], pivots] = True
+    checked = _prove_complete(incidence, independent, span, dependent_volume)
+    return FaceCertificate(normals, incidence, _compute_extreme(incidence, span.unit), checked)

@@ -29,15 +29,19 @@ grid of ``2**-GEOMETRY_BITS``:
   are rounded to the same grid.
 
 The generators ``(f, c x f)`` of the corners ``c = p +- X t_1 +- Y t_2`` and pyramid edges
-``f = n +- mu t_1 +- mu t_2`` are then computed exactly, as Python integers (scaled by a
-common positive factor, which leaves the cone unchanged). Every exact relation of the real
-geometry that follows from rectangles, orthonormal frames and shared rotations holds
-exactly; the rounded geometry is within about ``2**-GEOMETRY_BITS`` (1e-9) of the given
-one, in metres over the stance radius and in radians.
+``f = n +- mu t_1 +- mu t_2`` are then computed exactly, as Python integers, and each is
+divided by the greatest common divisor of its entries (a positive scaling of each
+generator, which leaves the cone and every linear relation's support unchanged, and
+shortens the integers the certificate's exact arithmetic works with from about 180 to
+about 60-120 bits). Every exact relation of the real geometry that follows from
+rectangles, orthonormal frames and shared rotations holds exactly; the rounded geometry is
+within about ``2**-GEOMETRY_BITS`` (1e-9) of the given one, in metres over the stance
+radius and in radians.
 """
 
 from dataclasses import dataclass
-from typing import List, Sequence
+import math
+from typing import List, Optional, Sequence, Tuple
 
 import flint
 import numpy as np
@@ -62,16 +66,23 @@ class ExactSpan:
     ----------
     columns : list of list of flint.fmpz
         ``16 n`` generators, 6 exact integers each: ``(f, tau)`` in the conditioned frame
-        (torques about the stance centroid, divided by the stance radius), every one scaled
-        by the same positive integer. Their cone is the certified one.
+        (torques about the stance centroid, divided by the stance radius), each scaled by
+        a positive rational to a primitive integer vector (entries without a common
+        divisor). Their cone is the certified one.
     unit : np.ndarray
         Shape (6, 16 n), the same generators as unit float columns (rounded), for the
         floating-point double description and the sign filters.
+    scales : list of int, optional
+        The positive integer each column was divided by: ``scales[j] * columns[j]`` are
+        the generators at one common scale, where the exact relations of a rectangle's
+        corners and edges have small integer coefficients (the certificate tries those
+        before exact ranks); None when unknown.
 
     """
 
     columns: List[list]
     unit: np.ndarray
+    scales: Optional[List[int]] = None
 
     @property
     def num_generators(self) -> int:
@@ -82,6 +93,12 @@ class ExactSpan:
 def _cross(a: Sequence[int], b: Sequence[int]) -> List[int]:
     """Return the exact cross product of two integer 3-vectors."""
     return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+
+
+def _primitive(column: List[int]) -> Tuple[List[int], int]:
+    """Return an integer vector divided by the greatest common divisor of its entries, and it."""
+    divisor = math.gcd(*column)
+    return ([v // divisor for v in column] if divisor > 1 else column), divisor
 
 
 def compute_rational_rotation(rotation: np.ndarray, bits: int = GEOMETRY_BITS):
@@ -150,7 +167,8 @@ def compute_exact_span(surfaces: Sequence[ContactSurface], centroid: np.ndarray,
             for edge_x, edge_y in SIGNS:
                 force = [normal[i] * scale + mu * (edge_x * tangent_x[i] + edge_y * tangent_y[i])
                          for i in range(3)]
-                columns.append([f * common for f in force] + _cross(corner, force))
-    unit = np.array([[float(v) for v in column] for column in columns]).T
+                columns.append(_primitive([f * common for f in force] + _cross(corner, force)))
+    unit = np.array([[float(v) for v in column] for column, _ in columns]).T
     unit /= np.linalg.norm(unit, axis=0)
-    return ExactSpan([[flint.fmpz(v) for v in column] for column in columns], unit)
+    return ExactSpan([[flint.fmpz(v) for v in column] for column, _ in columns], unit,
+                     [divisor for _, divisor in columns])

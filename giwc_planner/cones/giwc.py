@@ -418,7 +418,7 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
     if full_residual <= FULL_SPACE_TOLERANCE:
         return Giwc(np.zeros((0, 6)), span_world, 'full_space', 0, 0.0, full_residual,
                     time.perf_counter() - start)
-    span = compute_exact_span(surfaces, centroid, radius)
+    span = None  # the exact span, where first needed (a snapped stance never needs it)
     notes = []
     if arithmetic != 'exact':
         # Surfaces a hair apart: fewer float attempts before snapping, none at all below
@@ -427,6 +427,7 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
         row_orders = () if gap < FLOAT_MIN_ANGLE else \
             FLOAT_ROW_ORDERS[:1] if gap < SNAP_ANGLE else FLOAT_ROW_ORDERS
         if row_orders:
+            span = compute_exact_span(surfaces, centroid, radius)
             try:
                 certificate, rows_raw = _propose_float(span, row_orders, reference)
                 return _finish(certificate, rows_raw, span, 'float', surfaces, reference,
@@ -451,6 +452,8 @@ def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -
                                snapped_centroid, snapped_radius, start, notes)
         except ConeError as err:
             notes.append(f'snapped proposal failed: {err}')
+    if span is None:
+        span = compute_exact_span(surfaces, centroid, radius)
     try:
         certificate, rows_raw = _propose_exact(span)
     except ConeError as err:

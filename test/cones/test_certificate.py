@@ -25,15 +25,19 @@ through the cache's canonical frame.
 """
 
 from fractions import Fraction
+import itertools
 import math
 
 import cdd
 import cdd.gmp
+import flint
+from giwc_planner.cones import certificate
 from giwc_planner.cones.cache import GiwcCache
 from giwc_planner.cones.certificate import CertificateError, certify_face_form
 from giwc_planner.cones.double_description import (compute_face_from_span,
                                                    compute_span_from_face, normalize_rows)
-from giwc_planner.cones.exact_span import compute_exact_span, compute_rational_rotation
+from giwc_planner.cones.exact_span import (compute_exact_span, compute_rational_rotation,
+                                           ExactSpan)
 from giwc_planner.cones.giwc import compute_conditioning, compute_giwc, FACE_TOLERANCE
 from giwc_planner.exceptions import ConeError
 from giwc_planner.geometry.contact import ContactSurface, make_surface
@@ -288,6 +292,48 @@ def test_a_wrong_or_weak_row_is_not_proved():
     assert np.max(certificate.normals @ span.unit) <= 1e-12
 
 
+def test_a_generator_moved_below_float_resolution_is_caught():
+    """
+    Moving one exact generator of a 6-generator facet by 1 in one entry breaks the proof.
+
+    The move (about 1e-36 relative) leaves every float unchanged, so only the exact
+    incidences can see it: the facet's members no longer span a hyperplane.
+    """
+    span, faces, certificate = proved(FULL_CHECK['wall_90'])
+    facets = np.flatnonzero(certificate.incidence.sum(axis=1) == 6)
+    assert len(facets) > 0
+    for generator in np.flatnonzero(certificate.incidence[facets[0]]):
+        columns = [list(column) for column in span.columns]
+        columns[generator][0] += 1
+        with pytest.raises(CertificateError):
+            certify_face_form(faces, ExactSpan(columns, span.unit, span.scales))
+
+
+@pytest.mark.parametrize('offset', [0, 1])
+def test_a_relation_is_checked_exactly(offset):
+    """
+    A member is on its face's hyperplane by an integer relation only if it holds exactly.
+
+    ``g_6 = g_1 + g_2 - g_3`` is proved without FLINT; moved by 1 in one entry (far below
+    float resolution, the unit columns are unchanged) the face must be rejected.
+    """
+    rng = np.random.default_rng(3)
+    columns = [[int(v) for v in rng.integers(-2 ** 40, 2 ** 40, 6)] for _ in range(5)]
+    columns.append([a + b - c for a, b, c in zip(*columns[:3])])
+    unit = np.array(columns, dtype=float).T
+    unit /= np.linalg.norm(unit, axis=0)
+    columns[5][0] += offset
+    span = ExactSpan([[flint.fmpz(v) for v in column] for column in columns], unit,
+                     [1] * 6)
+    faces = np.ones((certificate.RELATION_FACES, 6), dtype=bool)  # enough to try relations
+    if offset:
+        with pytest.raises(CertificateError):
+            certificate._compute_normals(faces, span)
+    else:
+        normals = certificate._compute_normals(faces, span)[0]
+        assert np.max(np.abs(normals @ unit)) < 1e-12
+
+
 def test_certificate_records_extreme_rays():
     """The extreme generators are those on facets of rank 5, and they are all rays of U."""
     span, _, certificate = proved(FULL_CHECK['feet_hand_wall'])
@@ -333,3 +379,44 @@ def test_unprovable_stance_raises_instead_of_returning():
     feet = foot_pair(1e-6, AXES['roll'], 0.1, (0.0, -0.2))
     with pytest.raises(ConeError):
         compute_giwc(feet, 'float')
+
+
+def product_cone(*polygons):
+    """
+    Return the exact span, and unit facet rows, of the cone over a product of polytopes.
+
+    Every face of a product of polygons and segments is a product of their faces, so
+    (unlike a stance's cone) no face below the facets need be a simplex: the 2-faces of a
+    5-cube are squares.
+    """
+    columns = [sum((list(point) for point in points), []) + [1]
+               for points in itertools.product(*polygons)]
+    unit = np.array(columns, dtype=float).T
+    span = ExactSpan([[flint.fmpz(v) for v in column] for column in columns],
+                     unit / np.linalg.norm(unit, axis=0))
+    inequalities = cdd.gmp.copy_inequalities(cdd.gmp.polyhedron_from_matrix(
+        cdd.gmp.matrix_from_array([[0] + column for column in columns],
+                                  rep_type=cdd.RepType.GENERATOR)))
+    return span, normalize_rows(-np.array([[float(Fraction(v)) for v in row[1:]]
+                                           for row in inequalities.array]))
+
+
+SEGMENT = [(-1,), (1,)]
+PENTAGON = [(2, 0), (1, 2), (-1, 2), (-2, 0), (0, -2)]
+SQUARE = [(-1, -1), (1, -1), (1, 1), (-1, 1)]
+
+
+@pytest.mark.parametrize('polygons', [(SEGMENT,) * 5, (PENTAGON, SQUARE, SEGMENT)],
+                         ids=['cube', 'pentagon_square_segment'])
+def test_missing_facet_of_a_cone_without_simplex_faces_is_caught(polygons):
+    """
+    Dropping any facet of a cone whose faces are products (squares down to 2-faces) fails.
+
+    A missing facet then shows only at the last level, where the rays of the 2-faces close
+    up each 3-face's polygon: the check must run there too.
+    """
+    span, faces = product_cone(*polygons)
+    assert len(certify_face_form(faces, span).normals) == len(faces)
+    for index in range(len(faces)):
+        with pytest.raises(CertificateError):
+            certify_face_form(np.delete(faces, index, axis=0), span)
