@@ -17,7 +17,9 @@ The rclpy client of ``giwc-bench --latency`` and ``--node-replan``.
 
 ``--latency`` publishes sequences and times ``com_path``; ``--node-replan`` plays a robot that
 tracks ``com_trajectory`` perfectly: it publishes its state (the latest plan's, at now) on
-``com_state``, asks ``~/replan`` and times the re-planned ``com_trajectory``.
+``com_state``, asks ``~/replan`` and times the re-planned ``com_trajectory``. Arrivals are
+timed when the client has taken the message's bytes, before its own Python deserialization
+(0.45 ms for a 21-point trajectory on this machine: the client's cost, not the node's).
 
 The benchmark (:mod:`giwc_planner.tools.benchmark_latency`) starts planner_node processes
 and imports this only then.
@@ -33,6 +35,7 @@ from nav_msgs.msg import Odometry, Path
 import numpy as np
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.serialization import deserialize_message
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
@@ -59,7 +62,7 @@ class LatencyClient:
         self.path_times: List[float] = []
         self.statuses: List[Dict[str, str]] = []
         self.path_subscription = self.node.create_subscription(
-            Path, 'com_path', self._path_callback, topic_profile('com_path'))
+            Path, 'com_path', self._path_callback, topic_profile('com_path'), raw=True)
         self.status_subscription = self.node.create_subscription(
             DiagnosticArray, 'planner_status', self._status_callback,
             topic_profile('planner_status'))
@@ -68,14 +71,16 @@ class LatencyClient:
         self.trajectories: List = []  # (arrival [perf_counter s], stamp [ns], arrays)
         self.node.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
                                       self._trajectory_callback,
-                                      topic_profile('com_trajectory'))
+                                      topic_profile('com_trajectory'), raw=True)
         self.replan = self.node.create_client(Trigger, 'planner_node/replan')
 
-    def _path_callback(self, message):
+    def _path_callback(self, data: bytes):
         self.path_times.append(time.perf_counter())
 
-    def _trajectory_callback(self, message):
-        self.trajectories.append((time.perf_counter(), stamp_to_ns(message.header.stamp),
+    def _trajectory_callback(self, data: bytes):
+        arrival = time.perf_counter()
+        message = deserialize_message(data, MultiDOFJointTrajectory)
+        self.trajectories.append((arrival, stamp_to_ns(message.header.stamp),
                                   trajectory_to_arrays(message)))
 
     def _status_callback(self, message):
