@@ -40,6 +40,7 @@ finished its bags), core dumps are off, and on Linux the process gets SIGKILL wh
 supervisor thread that started it ends (``PR_SET_PDEATHSIG``).
 """
 
+import gc
 import os
 import signal
 import struct
@@ -207,6 +208,10 @@ def serve(job_fd: int, result_fd: int) -> int:
     except BaseException as error:  # noqa: B902 - a failed start is reported, not raised
         write_frame(result_fd, pickle.dumps(('start_failed', describe_error(error))))
         return EXIT_START_FAILED
+    # What start-up built (modules, the planner, its caches) lives as long as the process:
+    # out of the collector's reach, a full collection during a re-plan scans only what
+    # came after (13-18 ms -> about 0 for the start-up objects alone).
+    gc.freeze()
     # CLOCK_MONOTONIC is system-wide: the parent subtracts its own start time from it.
     info = {'pid': os.getpid(), 'build_s': time.perf_counter() - begin,
             'ready_at': time.monotonic()}

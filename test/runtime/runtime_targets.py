@@ -108,3 +108,8 @@ class Target:
     def pid(self):
         """Return the process id."""
         return os.getpid()
+
+    def frozen_objects(self):
+        """Return how many objects the process moved out of the collector's reach."""
+        import gc
+        return gc.get_freeze_count()

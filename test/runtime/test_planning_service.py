@@ -68,6 +68,13 @@ def test_state_survives_between_jobs(services, collector):
     assert (stats.completed, stats.succeeded, stats.restarts, stats.busy) == (3, 3, 0, False)
 
 
+def test_start_up_objects_are_frozen(services, collector):
+    """What the process built before its first job is out of the collector's reach."""
+    service = _service(services, collector)
+    frozen = collector.wait(service.submit('frozen_objects', ())).value
+    assert frozen > 1000  # the modules, the target and what it imported
+
+
 def test_newest_job_wins_and_superseded_is_flagged(services, collector):
     """A waiting job is replaced by a newer one (coalesced); an older result is superseded."""
     service = _service(services, collector)
