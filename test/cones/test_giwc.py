@@ -19,7 +19,8 @@ A stance's cone is right when ``faces @ w_gi <= 0`` holds exactly for the wrench
 contact wrench ``w_c = -w_gi`` is a non-negative combination of corner friction-pyramid
 forces (the LP, which never sees a face form). Samples are unit contact wrenches, many of
 them close to the boundary; those within :data:`BAND` of it (by the LP residual or by the
-face margin) are not classified.
+face margin) are not classified. The LP is solved for every sample whose side of a
+threshold the cheaper NNLS distance cannot decide (see :func:`label_residuals`).
 """
 
 import functools
@@ -47,6 +48,10 @@ BAND = 1e-6
 LP_ZERO = 1e-8
 #: Wrenches per block-diagonal LP.
 LP_CHUNK = 500
+#: Every threshold the tests compare LP residuals with (LP_ZERO, BAND, "near" 1e-2).
+LP_THRESHOLDS = (LP_ZERO, BAND, 1e-2)
+#: Relative and absolute slack on the NNLS distance's bounds of the L1 residual.
+NNLS_SLACK = (1e-3, 1e-12)
 GRAVITY = np.array([0.0, 0.0, -9.81])
 DEG = math.pi / 180.0
 
@@ -185,12 +190,35 @@ def sample_contact_wrenches(surfaces, rng, count=NUM_SAMPLES):
     return wrenches / np.linalg.norm(wrenches, axis=1)[:, None]
 
 
+def label_residuals(span, wrenches):
+    """
+    Return labels on the LP residual's side of every threshold, and which are LP residuals.
+
+    The LP residual is the L1 distance ``d1`` of ``w`` to the cone; the NNLS distance is the
+    L2 one ``d2``, 20 times cheaper, and ``d2 <= d1 <= sqrt(6) d2``. Where no threshold lies
+    in ``[d2, sqrt(6) d2]`` (with :data:`NNLS_SLACK`), ``d2`` is on the same side of every
+    threshold as ``d1`` and is returned; everywhere else the LP is solved and its residual
+    returned.
+    """
+    distances = np.array([nnls(span, wrench)[1] for wrench in wrenches])
+    relative, absolute = NNLS_SLACK
+    low = distances * (1.0 - relative) - absolute
+    high = math.sqrt(6.0) * distances * (1.0 + relative) + absolute
+    undecided = np.zeros(len(wrenches), dtype=bool)
+    for threshold in LP_THRESHOLDS:
+        undecided |= (low <= threshold) & (threshold <= high)
+    labels = distances.copy()
+    if undecided.any():
+        labels[undecided] = solve_lp_residuals(span, wrenches[undecided])
+    return labels, undecided
+
+
 @functools.lru_cache(maxsize=None)
 def labelled_samples(name):
-    """Return (surfaces, unit contact wrenches, LP residuals) of a stance, computed once."""
+    """Return (surfaces, unit contact wrenches, residual labels) of a stance, computed once."""
     surfaces = STANCES[name]()
     wrenches = sample_contact_wrenches(surfaces, _rng('samples', name))
-    residuals = solve_lp_residuals(compute_wrench_generators(surfaces), wrenches)
+    residuals, _ = label_residuals(compute_wrench_generators(surfaces), wrenches)
     return surfaces, wrenches, residuals
 
 
@@ -284,12 +312,26 @@ def _classifications_agree(cone_a, wrenches_a, cone_b, wrenches_b):
 
 def test_batched_lp_matches_checks_module():
     """The block-diagonal LP gives the residuals of checks.compute_realizability_residuals."""
-    surfaces, wrenches, residuals = labelled_samples('tilt60_with_flat')
+    surfaces, wrenches, _ = labelled_samples('tilt60_with_flat')
     subset = slice(0, 1500, 15)
+    batched = solve_lp_residuals(compute_wrench_generators(surfaces), wrenches[subset])
     reference = compute_realizability_residuals(surfaces, wrenches[subset])
     scale = np.maximum(np.abs(wrenches[subset]).sum(axis=1), 1.0)
-    np.testing.assert_allclose(residuals[subset] / scale, reference, atol=1e-9)
+    np.testing.assert_allclose(batched / scale, reference, atol=1e-9)
     assert 0 < np.count_nonzero(reference <= LP_ZERO) < len(reference)
+
+
+def test_labels_are_on_the_lp_side_of_every_threshold():
+    """The NNLS-first labels classify every sample against every threshold as the LP does."""
+    surfaces, wrenches, _ = labelled_samples('stairs_double')
+    span = compute_wrench_generators(surfaces)
+    labels, solved = label_residuals(span, wrenches)
+    lp = solve_lp_residuals(span, wrenches)
+    for threshold in LP_THRESHOLDS:
+        assert np.array_equal(labels <= threshold, lp <= threshold), threshold
+    assert 0 < np.count_nonzero(solved) < len(lp)  # both kinds of label occur
+    np.testing.assert_allclose(labels[solved], lp[solved], rtol=1e-6, atol=1e-12)
+    assert np.count_nonzero((lp > LP_ZERO) & (lp < 1e-2)) >= 100  # near the boundary
 
 
 @pytest.mark.parametrize('arithmetic', ['auto', 'exact'])
