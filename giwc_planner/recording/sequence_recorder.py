@@ -33,7 +33,7 @@ in the recording directory (``_2``, ``_3``, ... appended when that name exists).
 import os
 import threading
 import time
-from typing import Hashable, Iterable, List, NamedTuple, Optional
+from typing import Hashable, Iterable, List, NamedTuple, Optional, Sequence, Tuple
 
 from .bag_metadata import DEFAULT_QOS
 from .errors import RecordingError
@@ -263,15 +263,46 @@ class SequenceRecorder:
             Closed recorder or a failed write.
 
         """
+        return self.write_rejected_inputs([(topic, type_name, data, log_time_ns)], reason,
+                                          stamp_ns, label)
+
+    def write_rejected_inputs(self, items: Sequence[Tuple[str, str, bytes, int]],
+                              reason: str, stamp_ns: Optional[int] = None,
+                              label: str = 'rejected') -> str:
+        """
+        Record the inputs rejected together (a sequence's two halves) in one bag.
+
+        Parameters
+        ----------
+        items : sequence of tuple
+            ``(topic, type_name, data, log_time_ns)`` of each input, in log-time order.
+        reason, stamp_ns, label
+            As for :meth:`write_rejected`.
+
+        Returns
+        -------
+        str
+            The bag directory they went to: the current sequence's, or one of their own,
+            finished at once.
+
+        Raises
+        ------
+        RecordingError
+            Closed recorder or a failed write.
+
+        """
         with self._lock:
             if self._closed:
                 raise RecordingError(f'sequence recorder of {self._root} is closed')
             if self._bag is not None:
-                self._bag.write_rejected(topic, type_name, data, log_time_ns, reason, stamp_ns)
+                for topic, type_name, data, log_time_ns in items:
+                    self._bag.write_rejected(topic, type_name, data, log_time_ns, reason,
+                                             stamp_ns)
                 self._after_write()
                 return self._bag.path
             with self._open_bag(label, None) as bag:
-                bag.write_rejected(topic, type_name, data, log_time_ns, reason, stamp_ns)
+                for topic, type_name, data, log_time_ns in items:
+                    bag.write_rejected(topic, type_name, data, log_time_ns, reason, stamp_ns)
             self._enforce_retention((bag.path,))
             return bag.path
 

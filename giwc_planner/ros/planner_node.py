@@ -493,11 +493,11 @@ class PlannerNode(Node):
         except GiwcPlannerError as error:
             self._count('sequences_rejected')
             reason = failure_status(error)
-            if self._recording is not None:
-                for item in sorted((poses, dims), key=lambda m: m.log_time_ns):
-                    self._recording.write_rejected(item.topic, item.type_name, item.data,
-                                                   item.log_time_ns, f'{reason}: {error}',
-                                                   stamp_ns)
+            if self._recording is not None:  # both halves in one bag
+                self._recording.write_rejected_inputs(
+                    [(item.topic, item.type_name, item.data, item.log_time_ns)
+                     for item in sorted((poses, dims), key=lambda m: m.log_time_ns)],
+                    f'{reason}: {error}', stamp_ns)
             self.publish_status('error', 'rejected', f'sequence {stamp_ns} rejected: {error}',
                                 stamp_ns=stamp_ns, reason=reason)
             return

@@ -128,6 +128,14 @@ class RunRecording:
         return self._guard(lambda: self._recorder.write_rejected(
             topic, type_name, data, log_time_ns, reason, stamp_ns), None)
 
+    def write_rejected_inputs(self, items, reason: str, stamp_ns: Optional[int] = None
+                              ) -> Optional[str]:
+        """Record inputs rejected together (``(topic, type, data, log time)``) in one bag."""
+        if not self.enabled:
+            return None
+        return self._guard(lambda: self._recorder.write_rejected_inputs(
+            items, reason, stamp_ns), None)
+
     def flush(self):
         """Push the open bag to disk."""
         self._guard(self._recorder.flush, None)

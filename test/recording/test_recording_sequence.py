@@ -139,3 +139,16 @@ def test_rejected_input_without_sequence_gets_own_bag(tmp_path):
         (EXCERPT_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray')]
     with pytest.raises(RecordingError, match='closed'):
         recorder.begin(1, 'seq')
+
+
+def test_inputs_rejected_together_share_one_bag(tmp_path):
+    """A rejected sequence's two halves, with no sequence open, go to one finished bag."""
+    with SequenceRecorder(str(tmp_path)) as recorder:
+        path = recorder.write_rejected_inputs(
+            [(POSES[0], POSES[1], b'\x00\x01', T0), (DIMS[0], DIMS[1], b'\x02', T0 + 5)],
+            'bad_input: mu', T0)
+        assert recorder.bag is None
+    assert os.listdir(tmp_path) == [os.path.basename(path)]
+    excerpts = list(rosbags_read(path))
+    assert [topic for topic, _, _, _ in excerpts] == [EXCERPT_TOPIC, EXCERPT_TOPIC]
+    assert [stamp for _, _, stamp, _ in excerpts] == [T0, T0 + 5]

@@ -354,5 +354,7 @@ def test_rejected_input_then_sigint_leaves_a_finished_bounded_bag(tmp_path):
             process.send_signal(signal.SIGINT)
             assert process.wait(20.0) == 0, process.log_text()
     bags = [p for p in process.record_dir.iterdir() if p.is_dir()]
-    assert bags and all((b / 'metadata.yaml').is_file() for b in bags), bags
+    assert len(bags) == 1, bags  # both halves of the rejected sequence, in one bag
+    assert (bags[0] / 'metadata.yaml').is_file(), bags
+    assert 'message_count: 2' in (bags[0] / 'metadata.yaml').read_text()
     assert sum(f.stat().st_size for b in bags for f in b.iterdir()) < 64 * 1024
