@@ -287,6 +287,15 @@ def _pack_integers(columns: List[list], slot: int) -> np.ndarray:
     return packed
 
 
+def _solve_upper(upper: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve upper triangular systems (p, r, r) for right sides (p, r) by back substitution."""
+    solution = np.zeros_like(rhs)
+    for row in range(rhs.shape[1] - 1, -1, -1):
+        solution[:, row] = (rhs[:, row] - np.einsum('pt,pt->p', upper[:, row, row + 1:],
+                                                    solution[:, row + 1:])) / upper[:, row, row]
+    return solution
+
+
 def _relation_guesses(rows: np.ndarray, table: np.ndarray, pivots: np.ndarray,
                       basis: np.ndarray, span: ExactSpan, norms: np.ndarray):
     """
@@ -308,16 +317,22 @@ def _relation_guesses(rows: np.ndarray, table: np.ndarray, pivots: np.ndarray,
     extra = (members >= 0) & ~np.any(members[:, :, None] == pivots[rows][:, None, :], axis=2)
     index, slot = np.nonzero(extra)
     face, member = rows[index], members[index, slot]
-    # The pivots in their own orthonormal basis: a triangular (r, 5, 5), inverted per face.
-    inverse = np.linalg.inv(np.einsum('ris,irt->rst', basis[rows], span.unit[:, pivots[rows]]))
+    # The pivots in their own orthonormal basis: upper triangular (r, 5, 5) in pivot order.
+    upper = np.matmul(basis[rows].transpose(0, 2, 1), span.unit.T[pivots[rows]].transpose(0, 2, 1))
     rhs = np.einsum('pis,ip->ps', basis[face], span.unit[:, member])
-    scaled = np.einsum('pst,pt->ps', inverse[index], rhs)
+    scaled = _solve_upper(upper[index], rhs)
     pivot = pivots[face]  # (p, 5)
     coefficients = scaled * norms[member][:, None] / norms[pivot]
     rounded = np.round(coefficients)
     integral = np.all((np.abs(coefficients - rounded) <= RELATION_ROUNDING)
                       & (np.abs(rounded) <= RELATION_COEFFICIENT), axis=1)
     return face, member, rounded.astype(np.int64), integral
+
+
+def _scaled_norms(span: ExactSpan) -> np.ndarray:
+    """Return the float norms (k,) of the generators at their common scale."""
+    return np.linalg.norm(np.array(span.columns, dtype=float), axis=1) \
+        * np.array([float(scale) for scale in span.scales])
 
 
 def _prove_by_relations(rows: np.ndarray, table: np.ndarray, pivots: np.ndarray,
@@ -342,10 +357,7 @@ def _prove_by_relations(rows: np.ndarray, table: np.ndarray, pivots: np.ndarray,
     proved = np.zeros(len(table), dtype=bool)
     if span.scales is None or not len(rows):
         return proved[rows]
-    norms = np.zeros(span.num_generators)
-    used = np.unique(table[rows][table[rows] >= 0])
-    norms[used] = np.linalg.norm(np.array([span.columns[j] for j in used], dtype=float),
-                                 axis=1) * np.array([float(span.scales[j]) for j in used])
+    norms = span.norms if span.norms is not None else _scaled_norms(span)
     face, member, coefficients, integral = _relation_guesses(rows, table, pivots, basis, span,
                                                              norms)
     proved[rows] = True
@@ -397,10 +409,12 @@ def _compute_normals(candidates: np.ndarray, span: ExactSpan):
     table = _member_table(candidates, int(counts.max()))
     basis, volume, positions = _pivoted_basis(_stack_members(table, span.unit), 5)
     pivots = np.take_along_axis(table, positions, axis=1)
-    # The normal: the coordinate axis with the largest part off the basis, projected.
-    complement = np.eye(6)[None] - np.einsum('nis,njs->nij', basis, basis)
-    axis = np.argmax(np.einsum('nij,nij->nj', complement, complement), axis=1)
-    normals = complement[np.arange(len(candidates)), :, axis]
+    # The normal: the coordinate axis e_a with the largest part off the basis (the smallest
+    # row norm |B_a|, as |e_a - B B_a|^2 = 1 - |B_a|^2), projected off it.
+    rows = np.arange(len(candidates))
+    axis = np.argmin(np.einsum('nas,nas->na', basis, basis), axis=1)
+    normals = -np.einsum('nis,ns->ni', basis, basis[rows, axis])
+    normals[rows, axis] += 1.0
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     bounds = SIGN_FILTER / np.maximum(volume, MIN_VOLUME)
     small = volume <= MIN_VOLUME

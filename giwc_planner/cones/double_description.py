@@ -50,6 +50,8 @@ def _rows_to_vectors(matrix, rays_only: bool = False) -> np.ndarray:
     if not len(matrix.array):
         return np.zeros((0, 0))
     rows = np.array(matrix.array, dtype=float).reshape(len(matrix.array), -1)
+    if not matrix.lin_set:  # no line: the rows as they are
+        return rows[rows[:, 0] == 0.0, 1:] if rays_only else rows[:, 1:]
     if rays_only:
         keep = rows[:, 0] == 0.0
     else:

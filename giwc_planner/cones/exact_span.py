@@ -77,12 +77,17 @@ class ExactSpan:
         the generators at one common scale, where the exact relations of a rectangle's
         corners and edges have small integer coefficients (the certificate tries those
         before exact ranks); None when unknown.
+    norms : np.ndarray, optional
+        Shape (16 n,), float norms of the generators at that common scale,
+        ``scales[j] * |columns[j]|`` (the certificate's relation guesses); None when
+        unknown.
 
     """
 
     columns: List[list]
     unit: np.ndarray
     scales: Optional[List[int]] = None
+    norms: Optional[np.ndarray] = None
 
     @property
     def num_generators(self) -> int:
@@ -169,6 +174,8 @@ def compute_exact_span(surfaces: Sequence[ContactSurface], centroid: np.ndarray,
                          for i in range(3)]
                 columns.append(_primitive([f * common for f in force] + _cross(corner, force)))
     unit = np.array([[float(v) for v in column] for column, _ in columns]).T
-    unit /= np.linalg.norm(unit, axis=0)
-    return ExactSpan([[flint.fmpz(v) for v in column] for column, _ in columns], unit,
-                     [divisor for _, divisor in columns])
+    norms = np.linalg.norm(unit, axis=0)
+    unit /= norms
+    scales = [divisor for _, divisor in columns]
+    return ExactSpan([[flint.fmpz(v) for v in column] for column, _ in columns], unit, scales,
+                     norms * np.array([float(v) for v in scales]))

@@ -54,7 +54,7 @@ import numpy as np
 from scipy.optimize import nnls
 
 from .certificate import certify_face_form, FaceCertificate
-from .double_description import compute_face_from_span, normalize_rows, remove_duplicate_rows
+from .double_description import compute_face_from_span, normalize_rows
 from .exact_span import compute_exact_span, ExactSpan
 from .force_closure import are_forces_pointed, compute_full_space_residual, FULL_SPACE_TOLERANCE
 from .snap import compute_closest_gap, SNAP_ANGLE, snap_surfaces
@@ -75,10 +75,10 @@ FACE_TOLERANCE = 1e-8
 RAY_TOLERANCE = 1e-8
 #: Grid of the conditioning centroid [m].
 CENTROID_GRID = 1e-3
-#: cddlib insertion orders tried in turn for the float proposal. Measured on pycddlib
-#: 3.0.2: the lowest-index-first order proposes a provable face form on most stances and
-#: is 1.5-2.5x faster than cddlib's default on 3 and 4 contacts; the highest-index-first
-#: order covers most of the rest.
+#: cddlib insertion orders tried in turn for the float proposal (each on the rounded span,
+#: then on the given one). Measured on pycddlib 3.0.2: the lowest-index-first order
+#: proposes a provable face form on most stances and is 1.5-2.5x faster than cddlib's
+#: default on 3 and 4 contacts; the highest-index-first order covers most of the rest.
 FLOAT_ROW_ORDERS = (cdd.RowOrderType.MIN_INDEX, cdd.RowOrderType.MAX_INDEX)
 #: cddlib insertion order of the exact path.
 EXACT_ROW_ORDER = cdd.RowOrderType.MIN_INDEX
@@ -312,14 +312,17 @@ def _propose_float(span: ExactSpan, row_orders, given: Optional[np.ndarray] = No
     """
     Propose faces by float double description and prove them; raise if none proves.
 
-    The proposals are double descriptions of the exact span's unit generators, in each of
-    ``row_orders``, then of ``given`` (the stance's unrounded unit generators, whose
-    floating-point conversion sometimes succeeds where the rounded one does not).
+    The proposals are double descriptions, in each of ``row_orders`` in turn, of the exact
+    span's unit generators, then of ``given`` (the stance's unrounded unit generators, whose
+    floating-point conversion sometimes succeeds where the rounded one does not). Order by
+    order: in the stances measured where the first order failed on the rounded span (4
+    overhangs, of about 400 random double supports and the benchmark's), it proved on the
+    given span and the second order on the rounded span did not.
     """
     errors = []
     sources = [('', span.unit)] + ([('given span, ', given)] if given is not None else [])
-    for label, generators in sources:
-        for row_order in row_orders:
+    for row_order in row_orders:
+        for label, generators in sources:
             try:
                 proposal = normalize_rows(compute_face_from_span(generators, 'float', row_order))
                 return certify_face_form(proposal.reshape(-1, 6), span), len(proposal)
@@ -368,10 +371,11 @@ def _finish(certificate: FaceCertificate, rows_raw: int, span: ExactSpan, method
     if ray_residual > RAY_TOLERANCE:
         raise ConeError(f'an extreme ray of the proved faces is {ray_residual:.3g} from the '
                         'true cone')
-    unique, _ = remove_duplicate_rows(map_conditioned_faces(faces, centroid, radius))
-    return Giwc(unique, -compute_stance_span(surfaces), method, rows_raw, face_residual,
-                ray_residual, time.perf_counter() - start, '; '.join(notes),
-                certificate.faces_checked)
+    # The certificate's facets are distinct hyperplanes, so are their images under the
+    # invertible conditioning map: no duplicate row to remove.
+    return Giwc(map_conditioned_faces(faces, centroid, radius), -compute_stance_span(surfaces),
+                method, rows_raw, face_residual, ray_residual, time.perf_counter() - start,
+                '; '.join(notes), certificate.faces_checked)
 
 
 def compute_giwc(surfaces: Sequence[ContactSurface], arithmetic: str = 'auto') -> Giwc:

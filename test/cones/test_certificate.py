@@ -372,6 +372,12 @@ def test_exact_span_is_the_true_span_rounded():
     expected = -(transform @ conditioned)
     expected /= np.linalg.norm(expected, axis=0)
     assert np.max(np.abs(span.unit - expected)) < 1e-8
+    # The float norms at the common scale (relation guesses only) match the exact columns.
+    scaled = [[int(v) * scale for v in column] for column, scale in zip(span.columns,
+                                                                        span.scales)]
+    exact_norms = [math.sqrt(sum(float(v) ** 2 for v in column)) for column in scaled]
+    np.testing.assert_allclose(span.norms, exact_norms, rtol=1e-12)
+    np.testing.assert_allclose(certificate._scaled_norms(span), exact_norms, rtol=1e-12)
 
 
 def test_unprovable_stance_raises_instead_of_returning():
