@@ -55,8 +55,10 @@ describe ``C`` exactly, ``P = {w : U w <= 0} = C``, or raises. Both directions:
     the proof fail). A rank of at least ``d - 1`` of a ``d - 1``-face is read off
     ``d - 1`` of its members already known to be linearly independent where there are
     such (a subset of the pivots of a facet, of the members of a simplex face, or of the
-    pivots of an earlier rank test); otherwise it is tested. Incidences are exact, so no
-    tolerance enters (ii).
+    pivots of an earlier rank test); otherwise it is tested (``d - 1`` of its members with
+    a float Gram determinant far above its rounding error, else FLINT's exact rank). A level
+    whose faces are all simplices is checked on their subsets alone, and nothing below it
+    is enumerated. Incidences are exact, so no tolerance enters (ii).
 
 Pointedness is checked (the facet normals have rank 6); force-closure stances, whose cone
 is all of R^6, are recognised earlier (:func:`giwc_planner.cones.giwc.compute_giwc`) and never
@@ -75,6 +77,7 @@ constraint tolerance. A plan is then checked again on the true geometry by
 """
 
 from dataclasses import dataclass
+import itertools
 from typing import List, Optional, Tuple
 
 import flint
@@ -201,7 +204,7 @@ def _pivoted_basis(stacked: np.ndarray, steps: int
     pivots = np.zeros((len(stacked), steps), dtype=int)
     for step in range(steps):
         norms = np.sqrt(np.einsum('nit,nit->nt', residual, residual))  # (n, t)
-        pivot = np.argmax(norms, axis=1)
+        pivot = norms.argmax(axis=1)
         pivots[:, step] = pivot
         norm = norms[rows, pivot]
         volume *= norm
@@ -214,19 +217,23 @@ def _pivoted_basis(stacked: np.ndarray, steps: int
 
 
 def _member_table(members: np.ndarray, width: int) -> np.ndarray:
-    """Return each bool row's member indices (n, width), padded with -1."""
+    """Return each bool row's first ``width`` member indices (n, width), padded with -1."""
+    rows, cols = members.nonzero()
+    sizes = np.count_nonzero(members, axis=1)
+    if len(members) and sizes.min() == width == sizes.max():  # rows of ``width`` each
+        return cols.reshape(-1, width)
     table = np.full((len(members), width), -1)
-    rows, cols = np.nonzero(members)
-    slots = np.cumsum(members, axis=1)[rows, cols] - 1
-    table[rows, slots] = cols
+    slots = np.arange(len(rows)) - (sizes.cumsum() - sizes).repeat(sizes)
+    kept = slots < width
+    table[rows[kept], slots[kept]] = cols[kept]
     return table
 
 
 def _stack_members(table: np.ndarray, unit: np.ndarray) -> np.ndarray:
     """Return the unit columns of a member table (n, t), shape (n, 6, t), zero padded."""
-    stacked = unit.T[table].transpose(0, 2, 1)
-    stacked[np.broadcast_to((table < 0)[:, None, :], stacked.shape)] = 0.0
-    return stacked
+    padded = np.zeros((unit.shape[1] + 1, 6))  # padding (-1) picks the zero row
+    padded[:-1] = unit.T
+    return padded[table].transpose(0, 2, 1)
 
 
 def _prove_exact_normals(rows: np.ndarray, table: np.ndarray, pivots: np.ndarray,
@@ -267,23 +274,25 @@ def _prove_rank_five(rows: np.ndarray, table: np.ndarray, counts: np.ndarray,
 
     """
     columns = span.columns
-    for row in rows:
-        if flint.fmpz_mat([columns[j] for j in table[row, :counts[row]]]).rank() != 5:
-            raise CertificateError(f'the {counts[row]} generators of a proposed face do not '
+    for members, count in zip(table[rows].tolist(), counts[rows].tolist()):
+        if flint.fmpz_mat([columns[j] for j in members[:count]]).rank() != 5:
+            raise CertificateError(f'the {count} generators of a proposed face do not '
                                    'lie on one hyperplane exactly')
 
 
-def _pack_integers(columns: List[list], slot: int) -> np.ndarray:
+def _pack_integers(columns: List[list], slot: int, scales: List[int]) -> np.ndarray:
     """
-    Return each integer 6-vector as one integer with entry ``e`` at bit ``slot * e``.
+    Return each integer 6-vector times its scale as one integer, entry ``e`` at ``slot * e``.
 
     A sum of such integers is 0 exactly when the same sum of the vectors is, provided its
     entries are below ``2**(slot - 1)`` in magnitude (balanced digits in base ``2**slot``
     are unique). Shape (n,), Python integers (dtype object).
     """
     packed = np.empty(len(columns), dtype=object)
-    shifts = [slot * entry for entry in range(6)]
-    packed[:] = [sum(v << shift for v, shift in zip(column, shifts)) for column in columns]
+    one, two, three, four, five = (slot * entry for entry in range(1, 6))
+    integers = [[int(v) for v in column] for column in columns]  # faster than fmpz
+    packed[:] = [(a + (b << one) + (c << two) + (d << three) + (e << four) + (f << five))
+                 * int(scale) for (a, b, c, d, e, f), scale in zip(integers, scales)]
     return packed
 
 
@@ -314,8 +323,8 @@ def _relation_guesses(rows: np.ndarray, table: np.ndarray, pivots: np.ndarray,
 
     """
     members = table[rows]
-    extra = (members >= 0) & ~np.any(members[:, :, None] == pivots[rows][:, None, :], axis=2)
-    index, slot = np.nonzero(extra)
+    extra = (members >= 0) & ~(members[:, :, None] == pivots[rows][:, None, :]).any(axis=2)
+    index, slot = extra.nonzero()
     face, member = rows[index], members[index, slot]
     # The pivots in their own orthonormal basis: upper triangular (r, 5, 5) in pivot order.
     upper = np.matmul(basis[rows].transpose(0, 2, 1), span.unit.T[pivots[rows]].transpose(0, 2, 1))
@@ -323,7 +332,7 @@ def _relation_guesses(rows: np.ndarray, table: np.ndarray, pivots: np.ndarray,
     scaled = _solve_upper(upper[index], rhs)
     pivot = pivots[face]  # (p, 5)
     coefficients = scaled * norms[member][:, None] / norms[pivot]
-    rounded = np.round(coefficients)
+    rounded = coefficients.round()
     integral = np.all((np.abs(coefficients - rounded) <= RELATION_ROUNDING)
                       & (np.abs(rounded) <= RELATION_COEFFICIENT), axis=1)
     return face, member, rounded.astype(np.int64), integral
@@ -362,17 +371,14 @@ def _prove_by_relations(rows: np.ndarray, table: np.ndarray, pivots: np.ndarray,
                                                              norms)
     proved[rows] = True
     proved[face[~integral]] = False
-    pairs = np.flatnonzero(proved[face])
+    pairs = proved[face].nonzero()[0]
     if not len(pairs):
         return proved[rows]
-    used = np.unique(np.concatenate([member[pairs], pivots[face[pairs]].ravel()]))
     # Entries are at most the columns' norms (float, within 1e-15 relative: 2 bits spare).
-    bits = int(np.ceil(np.log2(np.max(norms[used])))) + 2
-    packed = np.empty(span.num_generators, dtype=object)
-    packed[used] = _pack_integers([span.columns[j] for j in used],
-                                  bits + RELATION_COEFFICIENT.bit_length() + 4)
-    packed[used] *= np.array([span.scales[j] for j in used], dtype=object)
-    totals = np.sum(coefficients[pairs].astype(object) * packed[pivots[face[pairs]]], axis=1)
+    bits = int(np.ceil(np.log2(norms.max()))) + 2
+    packed = _pack_integers(span.columns, bits + RELATION_COEFFICIENT.bit_length() + 4,
+                            span.scales)
+    totals = (coefficients[pairs].astype(object) * packed[pivots[face[pairs]]]).sum(axis=1)
     proved[face[pairs][totals != packed[member[pairs]]]] = False
     return proved[rows]
 
@@ -404,7 +410,7 @@ def _compute_normals(candidates: np.ndarray, span: ExactSpan):
 
     """
     counts = candidates.sum(axis=1)
-    if np.any(counts < 5):
+    if (counts < 5).any():
         raise CertificateError('a proposed face holds fewer than 5 generators')
     table = _member_table(candidates, int(counts.max()))
     basis, volume, positions = _pivoted_basis(_stack_members(table, span.unit), 5)
@@ -412,17 +418,17 @@ def _compute_normals(candidates: np.ndarray, span: ExactSpan):
     # The normal: the coordinate axis e_a with the largest part off the basis (the smallest
     # row norm |B_a|, as |e_a - B B_a|^2 = 1 - |B_a|^2), projected off it.
     rows = np.arange(len(candidates))
-    axis = np.argmin(np.einsum('nas,nas->na', basis, basis), axis=1)
+    axis = np.einsum('nas,nas->na', basis, basis).argmin(axis=1)
     normals = -np.einsum('nis,ns->ni', basis, basis[rows, axis])
     normals[rows, axis] += 1.0
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     bounds = SIGN_FILTER / np.maximum(volume, MIN_VOLUME)
     small = volume <= MIN_VOLUME
-    exact = _prove_exact_normals(np.flatnonzero(small), table, pivots, counts, span)
+    exact = _prove_exact_normals(small.nonzero()[0], table, pivots, counts, span)
     for row, normal in exact.items():
         normals[row] = _to_unit(normal)
         bounds[row] = EXACT_SIGN_FILTER
-    larger = np.flatnonzero(~small & (counts > 5))
+    larger = (~small & (counts > 5)).nonzero()[0]
     tried = larger[counts[larger] <= RELATION_MEMBERS]
     proved = np.zeros(len(candidates), dtype=bool)
     if len(tried) >= RELATION_FACES:
@@ -453,7 +459,7 @@ def _orient(candidates: np.ndarray, normals: np.ndarray, bounds: np.ndarray, exa
     values = normals @ span.unit
     incidence = candidates.copy()
     undecided = ~candidates & (np.abs(values) <= bounds[:, None])
-    for face, generator in zip(*np.nonzero(undecided)):
+    for face, generator in zip(*undecided.nonzero()):
         if face not in exact:
             exact[face] = _exact_normal(span.columns, pivots[face])
         normal = exact[face]
@@ -464,11 +470,11 @@ def _orient(candidates: np.ndarray, normals: np.ndarray, bounds: np.ndarray, exa
             direction = float(normals[face] @ _to_unit(normal))
             values[face, generator] = float(np.sign(value) * np.sign(direction))
     off = np.where(incidence, 0.0, values)
-    positive = np.any(off > 0.0, axis=1)
-    negative = np.any(off < 0.0, axis=1)
-    if np.any(positive & negative):
+    positive = (off > 0.0).any(axis=1)
+    negative = (off < 0.0).any(axis=1)
+    if (positive & negative).any():
         raise CertificateError('a proposed face has generators on both of its sides')
-    if not np.all(positive | negative):
+    if not (positive | negative).all():
         raise CertificateError('every generator lies on a proposed face: the cone is flat')
     normals[positive] *= -1.0
     return incidence
@@ -489,12 +495,14 @@ def _unpack(words: np.ndarray, k: int) -> np.ndarray:
 
 def _count(words: np.ndarray) -> np.ndarray:
     """Return the number of members of each packed row."""
+    if words.shape[1] == 1:
+        return np.bitwise_count(words[:, 0]).astype(np.int64)
     return np.bitwise_count(words).sum(axis=1, dtype=np.int64)
 
 
 def _stable_order(keys: np.ndarray) -> np.ndarray:
     """Return a stable sorting permutation of int keys (n,), without sorting sorted keys."""
-    if len(keys) < 2 or np.all(keys[1:] >= keys[:-1]):
+    if len(keys) < 2 or (keys[1:] >= keys[:-1]).all():
         return np.arange(len(keys))
     return np.argsort(keys, kind='stable')
 
@@ -510,13 +518,15 @@ def _sort_rows(keys: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         sorted positions that start a run of equal rows.
 
     """
+    starts = np.ones(len(keys), dtype=bool)
     if keys.shape[1] > 1:
         order = np.lexsort(keys.T[::-1])
+        ordered = keys[order]
+        starts[1:] = (ordered[1:] != ordered[:-1]).any(axis=1)
     else:
         order = np.argsort(keys[:, 0], kind='stable')
-    ordered = keys[order]
-    starts = np.ones(len(keys), dtype=bool)
-    starts[1:] = np.any(ordered[1:] != ordered[:-1], axis=1)
+        ordered = keys[order, 0]
+        np.not_equal(ordered[1:], ordered[:-1], out=starts[1:])
     return order, starts
 
 
@@ -529,7 +539,7 @@ def _prefixed(prefix: np.ndarray, words: np.ndarray, k: int) -> np.ndarray:
     """
     if words.shape[1] == 1 and k < 64 and (not len(prefix) or int(prefix.max()) < 1 << (64 - k)):
         return (prefix[:, None].astype(np.uint64) << np.uint64(k)) | words
-    return np.hstack([prefix[:, None].astype(np.uint64), words])
+    return np.concatenate([prefix[:, None].astype(np.uint64), words], axis=1)
 
 
 def _first_rows(words: np.ndarray) -> np.ndarray:
@@ -538,20 +548,37 @@ def _first_rows(words: np.ndarray) -> np.ndarray:
         return np.zeros(0, dtype=int)
     order, starts = _sort_rows(words)
     first = np.empty(len(words), dtype=int)
-    first[order] = order[starts][np.cumsum(starts) - 1]
+    first[order] = order[starts][starts.cumsum() - 1]
     return first
+
+
+def _first_mask(words: np.ndarray) -> np.ndarray:
+    """Return whether each packed row is the first row equal to it (n,), bool."""
+    mask = np.zeros(len(words), dtype=bool)
+    if len(words):
+        order, starts = _sort_rows(words)  # stable: a run starts at its first row
+        mask[order[starts]] = True
+    return mask
 
 
 def _all_repeated(keys: np.ndarray) -> bool:
     """Return whether every row of a uint64 array (n, c) occurs at least twice."""
     if not len(keys):
         return True
+    if keys.shape[1] == 1:  # sorted values: each equals its left or its right neighbour
+        ordered = np.sort(keys[:, 0])
+        same = ordered[1:] == ordered[:-1]
+        return len(keys) > 1 and bool(same[0] & same[-1] & (same[1:] | same[:-1]).all())
     _, starts = _sort_rows(keys)
-    return bool(np.min(np.diff(np.append(np.flatnonzero(starts), len(keys)))) >= 2)
+    return bool(np.diff(np.append(starts.nonzero()[0], len(keys))).min() >= 2)
 
 
 def _bits(indices: np.ndarray, words: int) -> np.ndarray:
     """Return packed rows (n, words) holding the distinct generator indices of each row (n, r)."""
+    if words == 1:  # padding (-1) adds no bit
+        bits = np.left_shift(np.uint64(1), np.maximum(indices, 0).astype(np.uint64))
+        return np.bitwise_or.reduce(np.where(indices >= 0, bits, np.uint64(0)), axis=1,
+                                    keepdims=True)
     packed = np.zeros((len(indices), words), dtype=np.uint64)
     bits = np.left_shift(np.uint64(1), (indices % 64).astype(np.uint64))
     for word in range(words):
@@ -565,10 +592,12 @@ def _has_rank(words: np.ndarray, rank: int, span: ExactSpan,
     """
     Return, per packed row of members, whether their generators have rank >= ``rank``.
 
-    True in floating point when ``rank`` of them, picked by pivoted Gram-Schmidt, have a
-    Gram determinant above :data:`GRAM_TOLERANCE` (far above its rounding error); False
-    when their volume is below ``dependent_volume`` (rounding level), which at worst drops
-    a true face and makes the proof fail; FLINT's exact rank in between.
+    True in floating point when ``rank`` of them have a Gram determinant above
+    :data:`GRAM_TOLERANCE` (far above its rounding error): first every ``rank``-subset of
+    a row of at most ``rank + 1`` members (one batched determinant), then for the other
+    rows ``rank`` picked by pivoted Gram-Schmidt. False when the volume of the picked ones
+    is below ``dependent_volume`` (rounding level), which at worst drops a true face and
+    makes the proof fail; FLINT's exact rank in between.
 
     Returns
     -------
@@ -580,20 +609,45 @@ def _has_rank(words: np.ndarray, rank: int, span: ExactSpan,
     independent = np.zeros_like(words)
     counts = _count(words)
     result = np.zeros(len(words), dtype=bool)
-    rows = np.flatnonzero(counts >= rank)
+    if not (counts >= rank).any():
+        return result, independent
+    members = _unpack(words, span.num_generators)
+    small = ((counts >= rank) & (counts <= rank + 1)).nonzero()[0]
+    if len(small):
+        k = span.num_generators
+        gram = np.zeros((k + 1, k + 1))  # padding (-1) is a zero column: determinant 0
+        gram[:k, :k] = span.unit.T @ span.unit
+        subsets = _member_table(members[small], rank + 1)[:, _subsets(rank + 1, rank)]
+        dets = np.linalg.det(gram[subsets[..., :, None], subsets[..., None, :]])  # (s, r+1)
+        best = dets.argmax(axis=1)
+        surely = dets[np.arange(len(small)), best] > GRAM_TOLERANCE
+        result[small[surely]] = True
+        independent[small[surely]] = _bits(subsets[surely, best[surely]], words.shape[1])
+    rows = ((counts >= rank) & ~result).nonzero()[0]
     if not len(rows):
         return result, independent
-    members = _unpack(words[rows], span.num_generators)
+    members = members[rows]
     table = _member_table(members, int(counts[rows].max()))
     _, volume, positions = _pivoted_basis(_stack_members(table, span.unit), rank)
     surely = volume ** 2 > GRAM_TOLERANCE
     result[rows] = surely
     independent[rows[surely]] = _bits(np.take_along_axis(table[surely], positions[surely],
                                                          axis=1), words.shape[1])
-    for row in np.flatnonzero(~surely & (volume > dependent_volume)):
-        columns = [span.columns[j] for j in np.flatnonzero(members[row])]
+    for row in (~surely & (volume > dependent_volume)).nonzero()[0]:
+        columns = [span.columns[j] for j in members[row].nonzero()[0]]
         result[rows[row]] = flint.fmpz_mat(columns).rank() >= rank
     return result, independent
+
+
+def _subsets(count: int, size: int) -> np.ndarray:
+    """Return the ``size``-subsets of ``range(count)`` as rows (C(count, size), size)."""
+    if (count, size) not in _SUBSETS:
+        _SUBSETS[count, size] = np.array(list(itertools.combinations(range(count), size)),
+                                         dtype=int).reshape(-1, size)
+    return _SUBSETS[count, size]
+
+
+_SUBSETS = {}
 
 
 def _pairs_within(group: np.ndarray, rows: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
@@ -607,11 +661,11 @@ def _pairs_within(group: np.ndarray, rows: np.ndarray) -> Tuple[np.ndarray, np.n
 
     """
     order = _stable_order(group)
-    starts = np.searchsorted(group[order], group[rows])
-    sizes = np.searchsorted(group[order], group[rows], side='right') - starts
-    index = np.repeat(np.arange(len(rows)), sizes)
-    offsets = np.arange(len(index)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
-    partner = order[np.repeat(starts, sizes) + offsets]
+    starts = group[order].searchsorted(group[rows])
+    sizes = group[order].searchsorted(group[rows], side='right') - starts
+    index = np.arange(len(rows)).repeat(sizes)
+    offsets = np.arange(len(index)) - (sizes.cumsum() - sizes).repeat(sizes)
+    partner = order[starts.repeat(sizes) + offsets]
     keep = partner != rows[index]
     return index[keep], partner[keep]
 
@@ -629,11 +683,11 @@ def _sibling_intersections(faces: np.ndarray, group: np.ndarray, rows: np.ndarra
         ``rows``.
 
     """
-    if not np.any(group != group[0]):  # one group: every face is a sibling, as a table
+    if not (group != group[0]).any():  # one group: every face is a sibling, as a table
         common = faces[rows][:, None, :] & faces[None, :, :]  # (r, n, W)
         keep = np.bitwise_count(common).sum(axis=2, dtype=np.int64) >= size
         keep[np.arange(len(rows)), rows] = False
-        index, sibling = np.nonzero(keep)
+        index, sibling = keep.nonzero()
         return rows[index], sibling, common[index, sibling]
     index, sibling = _pairs_within(group, rows)
     owner = rows[index]
@@ -663,7 +717,7 @@ def _are_maximal(words: np.ndarray, owner: np.ndarray, rows: np.ndarray) -> np.n
     """
     index, partner = _pairs_within(owner, rows)
     inner, outer = words[rows[index]], words[partner]
-    inside = np.all((inner & outer) == inner, axis=1) & np.any(inner != outer, axis=1)
+    inside = ((inner & outer) == inner).all(axis=1) & (inner != outer).any(axis=1)
     maximal = np.ones(len(rows), dtype=bool)
     maximal[index[inside]] = False
     return maximal
@@ -671,8 +725,15 @@ def _are_maximal(words: np.ndarray, owner: np.ndarray, rows: np.ndarray) -> np.n
 
 def _drop_each_member(faces: np.ndarray, dim: int, k: int) -> np.ndarray:
     """Return the packed subsets (n dim, W) of ``dim``-member faces missing one member each."""
-    _, cols = np.nonzero(_unpack(faces, k))  # dim members per face, row by row
-    subsets = np.repeat(faces, dim, axis=0)
+    if faces.shape[1] == 1:  # drop the lowest remaining member, dim times
+        rest, subsets = faces[:, 0].copy(), np.empty((len(faces), dim), dtype=np.uint64)
+        for slot in range(dim):
+            lowest = rest & (~rest + np.uint64(1))
+            subsets[:, slot] = faces[:, 0] ^ lowest
+            rest ^= lowest
+        return subsets.reshape(-1, 1)
+    _, cols = _unpack(faces, k).nonzero()  # dim members per face, row by row
+    subsets = faces.repeat(dim, axis=0)
     rows = np.arange(len(subsets))
     subsets[rows, cols // 64] ^= np.left_shift(np.uint64(1), (cols % 64).astype(np.uint64))
     return subsets
@@ -698,7 +759,7 @@ def _intersection_facets(faces: np.ndarray, independent: np.ndarray, group: np.n
     """
     owner, sibling, intersections = _sibling_intersections(faces, group, other, dim - 1)
     keyed = _prefixed(owner, intersections, span.num_generators)
-    distinct = np.flatnonzero(_first_rows(keyed) == np.arange(len(keyed)))
+    distinct = _first_mask(keyed).nonzero()[0]
     owner, sibling, intersections = owner[distinct], sibling[distinct], intersections[distinct]
     known = intersections & independent[owner]
     ranked = _count(known) >= dim - 1
@@ -706,10 +767,12 @@ def _intersection_facets(faces: np.ndarray, independent: np.ndarray, group: np.n
     by_sibling = ~ranked & (_count(known_sibling) >= dim - 1)
     known[by_sibling] = known_sibling[by_sibling]
     ranked |= by_sibling
-    rest = np.flatnonzero(~ranked)
+    rest = (~ranked).nonzero()[0]
     # Inside another intersection of the same face: a face of that one, not of rank dim - 1.
-    rest = rest[_are_maximal(intersections, owner, rest)]
-    ranked[rest], known[rest] = _has_rank(intersections[rest], dim - 1, span, dependent_volume)
+    if len(rest):
+        rest = rest[_are_maximal(intersections, owner, rest)]
+        ranked[rest], known[rest] = _has_rank(intersections[rest], dim - 1, span,
+                                              dependent_volume)
     return intersections[ranked], owner[ranked], known[ranked]
 
 
@@ -752,14 +815,14 @@ def _enumerate_facets(faces: np.ndarray, independent: np.ndarray, group: np.ndar
     """
     counts = _count(faces)
     blocks, owners, knowns = [], [], []
-    simplex = np.flatnonzero(unique & (counts == dim))
+    simplex = (unique & (counts == dim)).nonzero()[0]
     if len(simplex):
         # A simplex's members are independent, so are those of each of its facets.
         subsets = _drop_each_member(faces[simplex], dim, span.num_generators)
         blocks += [subsets]
-        owners.append(np.repeat(simplex, dim))
+        owners.append(simplex.repeat(dim))
         knowns.append(subsets)
-    other = np.flatnonzero(unique & (counts > dim))
+    other = (unique & (counts > dim)).nonzero()[0]
     if len(other):
         facets, owner, known = _intersection_facets(faces, independent, group, dim, other,
                                                     span, dependent_volume)
@@ -771,7 +834,9 @@ def _enumerate_facets(faces: np.ndarray, independent: np.ndarray, group: np.ndar
         return empty, np.zeros(0, dtype=int), empty
     owner = np.concatenate(owners)
     order = _stable_order(owner)  # by owner: the next level's groups come sorted
-    return np.vstack(blocks)[order], owner[order], np.vstack(knowns)[order]
+    facets, known = (blocks[0], knowns[0]) if len(blocks) == 1 \
+        else (np.concatenate(blocks), np.concatenate(knowns))
+    return facets[order], owner[order], known[order]
 
 
 def _check_closed(group: np.ndarray, representative: np.ndarray, facets: np.ndarray,
@@ -789,7 +854,7 @@ def _check_closed(group: np.ndarray, representative: np.ndarray, facets: np.ndar
     representative : np.ndarray
         Shape (n,), the row whose facets stand for each face's (equal members).
     facets, owner : np.ndarray
-        The facets found (f, W) and the representative each belongs to (f,).
+        The facets found (f, W) and the representative each belongs to (f,), sorted.
     k : int
         Number of generators.
 
@@ -801,13 +866,13 @@ def _check_closed(group: np.ndarray, representative: np.ndarray, facets: np.ndar
     """
     if np.array_equal(representative, np.arange(len(representative))):
         face, facet = owner, np.arange(len(owner))
-    else:
-        order = _stable_order(owner)
-        starts = np.searchsorted(owner[order], representative)
-        lengths = np.searchsorted(owner[order], representative, side='right') - starts
-        face = np.repeat(np.arange(len(representative)), lengths)
-        offsets = np.arange(len(face)) - np.repeat(np.cumsum(lengths) - lengths, lengths)
-        facet = order[np.repeat(starts, lengths) + offsets]
+    else:  # owner is sorted: the facets of face i are a run of rows
+        sizes = np.bincount(owner, minlength=len(representative))
+        lengths = sizes[representative]
+        starts = (sizes.cumsum() - sizes)[representative]
+        face = np.arange(len(representative)).repeat(lengths)
+        ends = lengths.cumsum()
+        facet = np.arange(len(face)) + (starts - (ends - lengths)).repeat(lengths)
     if not _all_repeated(_prefixed(group[face], facets[facet], k)):
         raise CertificateError('a facet of a face lies in no second face: the face form '
                                'misses a facet')
@@ -833,18 +898,28 @@ def _prove_complete(incidence: np.ndarray, independent: np.ndarray, span: ExactS
     """
     faces, known = _pack(incidence), _pack(independent)
     group, dim, checked = np.zeros(len(incidence), dtype=int), 5, 0
+    representative = np.arange(len(faces))  # the facets are distinct
     while len(faces) and dim >= 2:
-        representative = _first_rows(faces)
+        counts = _count(faces)
+        if (counts == dim).all():  # all simplices: their facets are their subsets
+            checked += int(np.count_nonzero(_first_mask(faces)))
+            subsets = _drop_each_member(faces, dim, span.num_generators)
+            if not _all_repeated(_prefixed(group.repeat(dim), subsets, span.num_generators)):
+                raise CertificateError('a facet of a face lies in no second face: the face '
+                                       'form misses a facet')
+            break
+        if dim < 5:
+            representative = _first_rows(faces)
         unique = representative == np.arange(len(faces))
         found, owner, found_known = _enumerate_facets(faces, known, group, dim, unique, span,
                                                       dependent_volume)
         checked += int(unique.sum())
         per_face = np.bincount(owner, minlength=len(faces))[representative]
-        if np.any(per_face < 2):
+        if (per_face < 2).any():
             raise CertificateError(f'a {dim}-dimensional face has fewer than two facets')
         # Down to the rays of the 2-faces: they close up each 3-face's polygon of 2-faces.
         _check_closed(group, representative, found, owner, span.num_generators)
-        expand = unique & (_count(faces) > dim)
+        expand = unique & (counts > dim)
         rows = expand[owner]
         faces, known, group, dim = found[rows], found_known[rows], owner[rows], dim - 1
     return checked
@@ -863,11 +938,22 @@ def _compute_extreme(incidence: np.ndarray, unit: np.ndarray) -> np.ndarray:
     held = np.where(incidence.T[:, :, None], words[None], ~np.uint64(0))  # (k, m, W)
     smallest = _unpack(np.bitwise_and.reduce(held, axis=1), incidence.shape[1])  # (k, k)
     extreme = smallest.sum(axis=1) == 1
-    shared = np.flatnonzero(~extreme & np.any(incidence, axis=0))
+    shared = (~extreme & incidence.any(axis=0)).nonzero()[0]
     if len(shared):
         gaps = np.linalg.norm(unit[:, None, :] - unit[:, shared, None], axis=0)  # (s, k)
-        extreme[shared] = np.all(~smallest[shared] | (gaps <= PARALLEL_TOLERANCE), axis=1)
+        extreme[shared] = (~smallest[shared] | (gaps <= PARALLEL_TOLERANCE)).all(axis=1)
     return extreme
+
+
+def _has_full_rank(normals: np.ndarray) -> bool:
+    """Return whether unit rows (m, 6) have rank 6: singular values above 1e-9 of the largest."""
+    # The eigenvalues of the Gram matrix (squared singular values) are within about 1e-15 m
+    # of exact: a smallest one above 1e-12 of the largest decides at once.
+    squares = np.linalg.eigvalsh(normals.T @ normals)
+    if squares[0] > 1e-12 * squares[-1]:
+        return True
+    singular = np.linalg.svd(normals, compute_uv=False)
+    return len(singular) == 6 and singular[-1] > 1e-9 * singular[0]
 
 
 def certify_face_form(faces: np.ndarray, span: ExactSpan,
@@ -910,10 +996,9 @@ def certify_face_form(faces: np.ndarray, span: ExactSpan,
         else np.asarray(incidence, dtype=bool)
     normals, bounds, exact, pivots = _compute_normals(candidates, span)
     incidence = _orient(candidates, normals, bounds, exact, pivots, span)
-    first = np.flatnonzero(_first_rows(_pack(incidence)) == np.arange(len(incidence)))
+    first = _first_mask(_pack(incidence)).nonzero()[0]
     normals, incidence, pivots = normals[first], incidence[first], pivots[first]
-    singular = np.linalg.svd(normals, compute_uv=False)
-    if len(singular) < 6 or singular[-1] <= 1e-9 * singular[0]:
+    if not _has_full_rank(normals):
         raise CertificateError('the facet normals do not have rank 6: the cone is not pointed')
     independent = np.zeros_like(incidence)
     independent[np.arange(len(first))[:, None], pivots] = True

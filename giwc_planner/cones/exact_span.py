@@ -166,13 +166,14 @@ def compute_exact_span(surfaces: Sequence[ContactSurface], centroid: np.ndarray,
         center = [int(v) * denominator
                   for v in np.round((surface.center - centroid) / radius * scale)]
         common = scale * denominator  # corners and forces below are at this scale
+        forces = [[normal[i] * scale + mu * (edge_x * tangent_x[i] + edge_y * tangent_y[i])
+                   for i in range(3)] for edge_x, edge_y in SIGNS]
+        scaled = [[f * common for f in force] for force in forces]
         for corner_x, corner_y in SIGNS:
             corner = [center[i] + corner_x * half_x * tangent_x[i]
                       + corner_y * half_y * tangent_y[i] for i in range(3)]
-            for edge_x, edge_y in SIGNS:
-                force = [normal[i] * scale + mu * (edge_x * tangent_x[i] + edge_y * tangent_y[i])
-                         for i in range(3)]
-                columns.append(_primitive([f * common for f in force] + _cross(corner, force)))
+            for force, linear in zip(forces, scaled):
+                columns.append(_primitive(linear + _cross(corner, force)))
     unit = np.array([[float(v) for v in column] for column, _ in columns]).T
     norms = np.linalg.norm(unit, axis=0)
     unit /= norms

@@ -395,8 +395,12 @@ def product_cone(*polygons):
     (unlike a stance's cone) no face below the facets need be a simplex: the 2-faces of a
     5-cube are squares.
     """
-    columns = [sum((list(point) for point in points), []) + [1]
-               for points in itertools.product(*polygons)]
+    return exact_cone([sum((list(point) for point in points), []) + [1]
+                       for points in itertools.product(*polygons)])
+
+
+def exact_cone(columns):
+    """Return the exact span of integer columns, and the unit facet rows of their cone."""
     unit = np.array(columns, dtype=float).T
     span = ExactSpan([[flint.fmpz(v) for v in column] for column in columns],
                      unit / np.linalg.norm(unit, axis=0))
@@ -426,3 +430,60 @@ def test_missing_facet_of_a_cone_without_simplex_faces_is_caught(polygons):
     for index in range(len(faces)):
         with pytest.raises(CertificateError):
             certify_face_form(np.delete(faces, index, axis=0), span)
+
+
+def test_missing_facet_of_a_simplicial_cone_is_caught(monkeypatch):
+    """
+    A cone whose facets are all simplices is proved by its facets' subsets alone.
+
+    Every level of faces is then simplices from the start (the fast path of
+    :func:`certificate._prove_complete`): dropping any facet, or tilting any row, must
+    still fail.
+    """
+    rng = np.random.default_rng(7)
+    span, faces = exact_cone([[int(v) for v in rng.integers(-1000, 1000, 5)] + [3000]
+                              for _ in range(12)])
+    proof = certify_face_form(faces, span)
+    assert len(proof.normals) == len(faces)
+    assert proof.faces_checked == len(faces)  # the facets' level only: all simplices
+    assert np.all(proof.incidence.sum(axis=1) == 5)
+
+    def enumerate_facets(*args):
+        raise AssertionError('the fast path of a level of simplices was not taken')
+
+    monkeypatch.setattr(certificate, '_enumerate_facets', enumerate_facets)
+    certify_face_form(faces, span)
+    for index in range(len(faces)):
+        with pytest.raises(CertificateError):
+            certify_face_form(np.delete(faces, index, axis=0), span)
+        tilted = faces.copy()
+        tilted[index] = normalize_rows(faces[index:index + 1]
+                                       + 1e-3 * faces[index - 1:index or None])[0]
+        with pytest.raises(CertificateError):
+            certify_face_form(tilted, span)
+
+
+@pytest.mark.parametrize('dependent_volume', [certificate.DEPENDENT_VOLUME, 0.0])
+def test_rank_by_subsets_accepts_only_independent_members(dependent_volume):
+    """
+    The rank test of at most rank + 1 members tries every subset; it proves only true ranks.
+
+    Five members of rank 4 whose first four are dependent have rank 4 (another subset
+    shows it); five of rank 3, and four of rank 3, do not.
+    """
+    rng = np.random.default_rng(11)
+    base = [[int(v) for v in rng.integers(-2 ** 20, 2 ** 20, 6)] for _ in range(4)]
+    combined = [a + b - c for a, b, c in zip(*base[:3])]
+    columns = base[:3] + [combined, base[3], [2 * a - b for a, b in zip(*base[:2])]]
+    unit = np.array(columns, dtype=float).T
+    span = ExactSpan([[flint.fmpz(v) for v in column] for column in columns],
+                     unit / np.linalg.norm(unit, axis=0))
+    members = np.zeros((3, 6), dtype=bool)
+    members[0, [0, 1, 2, 3, 4]] = True  # rank 4, the first four dependent
+    members[1, [0, 1, 2, 3, 5]] = True  # rank 3
+    members[2, [0, 1, 3, 5]] = True  # rank 3
+    result, independent = certificate._has_rank(certificate._pack(members), 4, span,
+                                                dependent_volume)
+    assert list(result) == [True, False, False]
+    proved = certificate._unpack(independent, 6)[0]
+    assert proved.sum() == 4 and proved[4] and np.all(members[0] | ~proved)
