@@ -33,17 +33,14 @@ from giwc_planner.formats.scenarios import dump_scenario, Scenario  # noqa: E402
 from giwc_planner.geometry.contact import (FOOT_LENGTH, FOOT_MU, FOOT_WIDTH,  # noqa: E402
                                            make_surface)
 from giwc_planner.geometry.schedule import ContactPhase, ContactSequence  # noqa: E402
+from giwc_planner.online.walks import (compute_footstep_times, DS_TIME,  # noqa: E402
+                                       FOOT_OFFSET, SS_TIME, STEP_LENGTH)
 
 OUTPUT_DIR = REPO / 'config' / 'scenarios'
 
-# Seed Table 1.
-SS_TIME = 0.7
-DS_TIME = 0.3
-STEP_LENGTH = 0.3
 FOOT = (FOOT_LENGTH, FOOT_WIDTH)
 HAND = (0.18, 0.18)
 MU = FOOT_MU
-FOOT_OFFSET = 0.12
 
 Footstep = Tuple[str, Sequence[float], Sequence[float]]
 
@@ -60,27 +57,14 @@ def _phase(name: str, center: Sequence[float], rpy_deg: Sequence[float], t_on: f
 def make_walk(footsteps: List[Footstep], ss_time: float = SS_TIME, ds_time: float = DS_TIME,
               extra_end: float = 0.0, mu: float = MU) -> List[ContactPhase]:
     """
-    Time a walk: initial double support, then single/double support per step.
+    Time a walk (:func:`giwc_planner.online.walks.compute_footstep_times`).
 
     ``footsteps[0]`` and ``footsteps[1]`` are the initial right and left feet; each next
-    footstep moves the foot that did not move last (right first). Step ``j`` (1-based)
-    lifts at ``ds + (j - 1) P`` and lands at ``j P`` with ``P = ss + ds``; the horizon is
-    ``T = ds + n P + extra_end`` (seed: ``T = t_stance n_stance / 2 + ds_time``).
+    footstep moves the foot that did not move last (right first).
     """
-    period = ss_time + ds_time
-    num_steps = len(footsteps) - 2
-    horizon = ds_time + num_steps * period + extra_end
-
-    def lift(step: int) -> float:
-        return ds_time + (step - 1) * period if step <= num_steps else horizon
-
-    phases = []
-    for index, (name, center, rpy) in enumerate(footsteps):
-        step = max(index - 1, 0)
-        t_on = 0.0 if index < 2 else step * period
-        t_off = lift(step + 2) if index >= 2 else lift(index + 1)
-        phases.append(_phase(name, center, rpy, t_on, t_off, mu=mu))
-    return phases
+    times = compute_footstep_times(len(footsteps) - 2, ss_time, ds_time, extra_end)
+    return [_phase(name, center, rpy, t_on, t_off, mu=mu)
+            for (name, center, rpy), (t_on, t_off) in zip(footsteps, times)]
 
 
 def straight_footsteps(ys: Sequence[float], z_of_y=None, pitch_of_y=None,

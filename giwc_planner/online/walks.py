@@ -39,15 +39,14 @@ from typing import List, Tuple
 import numpy as np
 
 from ..formats.scenarios import Scenario
-from ..geometry.contact import make_surface
+from ..geometry.contact import FOOT_LENGTH, FOOT_MU, FOOT_WIDTH, make_surface
 from ..geometry.schedule import ContactPhase, ContactSequence
 
-#: Seed Table 1: single and double support [s], step length [m], foot size [m], mu.
+#: Seed Table 1: single and double support [s], step length [m] (foot size and mu:
+#: :data:`giwc_planner.geometry.contact.FOOT_LENGTH` and its neighbours).
 SS_TIME = 0.7
 DS_TIME = 0.3
 STEP_LENGTH = 0.3
-FOOT = (0.24, 0.18)
-MU = 0.65
 #: Lateral offset of each foot from the walking line [m].
 FOOT_OFFSET = 0.12
 #: CoM height above the lower foot of the initial and final stances [m].
@@ -88,6 +87,49 @@ def parse_walk_name(name: str) -> Tuple[str, int, int]:
     if len(parts) == 4 and not parts[3].startswith('s'):
         raise ValueError(f'{name!r}: the seed suffix is _s<seed>')
     return parts[1], count, seed
+
+
+def compute_footstep_times(num_footsteps: int, ss_time: float = SS_TIME,
+                           ds_time: float = DS_TIME, extra_end: float = 0.0
+                           ) -> List[Tuple[float, float]]:
+    """
+    Return ``(t_on, t_off)`` [s] of the feet of a walk, rounded to 1e-6 s.
+
+    Feet 0 and 1 are the initial right and left feet; foot ``j + 1`` (``j >= 1``) is
+    footstep ``j``, which moves the foot that did not move last (right first). Footstep
+    ``j`` lifts its foot at ``ds + (j - 1) P`` and lands at ``j P`` with ``P = ss + ds``;
+    the horizon is ``T = ds + n P + extra_end`` (seed: ``T = t_stance n_stance / 2 +
+    ds_time``), when the last two feet lift.
+
+    Parameters
+    ----------
+    num_footsteps : int
+        Footsteps ``n`` after the initial double support (``n + 2`` feet).
+    ss_time, ds_time : float
+        Single and double support [s].
+    extra_end : float
+        Final double support beyond ``ds_time`` [s].
+
+    Returns
+    -------
+    list of tuple
+        ``n + 2`` pairs, foot by foot.
+
+    """
+    period = ss_time + ds_time
+    horizon = ds_time + num_footsteps * period + extra_end
+
+    def lift(step: int) -> float:
+        """Return when footstep ``step`` (1-based) lifts its foot [s]."""
+        return ds_time + (step - 1) * period if step <= num_footsteps else horizon
+
+    times = []
+    for index in range(num_footsteps + 2):
+        step = max(index - 1, 0)
+        t_on = 0.0 if index < 2 else step * period
+        t_off = lift(step + 2) if index >= 2 else lift(index + 1)
+        times.append((round(t_on, 6), round(t_off, 6)))
+    return times
 
 
 def make_walk(num_footsteps: int, terrain: str = 'flat', seed: int = 0) -> Scenario:
@@ -134,21 +176,12 @@ def make_walk(num_footsteps: int, terrain: str = 'flat', seed: int = 0) -> Scena
         feet.append((f'{side}_{counters[side]}', (x, y, round(z, 4)),
                      (round(roll, 2), round(pitch, 2), round(yaw, 2))))
         counters[side] += 1
-    period = SS_TIME + DS_TIME
-    horizon = DS_TIME + num_footsteps * period
-
-    def lift(step: int) -> float:
-        """Return when footstep ``step`` (1-based) lifts its foot [s]."""
-        return DS_TIME + (step - 1) * period if step <= num_footsteps else horizon
-
     phases = []
-    for index, (name, center, rpy_deg) in enumerate(feet):
-        step = max(index - 1, 0)
-        t_on = 0.0 if index < 2 else step * period
-        t_off = lift(step + 2) if index >= 2 else lift(index + 1)
-        surface = make_surface(center, [math.radians(a) for a in rpy_deg], length=FOOT[0],
-                               width=FOOT[1], mu=MU, name=name)
-        phases.append(ContactPhase(surface=surface, t_on=round(t_on, 6), t_off=round(t_off, 6)))
+    for (name, center, rpy_deg), (t_on, t_off) in zip(
+            feet, compute_footstep_times(num_footsteps)):
+        surface = make_surface(center, [math.radians(a) for a in rpy_deg],
+                               length=FOOT_LENGTH, width=FOOT_WIDTH, mu=FOOT_MU, name=name)
+        phases.append(ContactPhase(surface=surface, t_on=t_on, t_off=t_off))
 
     def above(pair) -> List[float]:
         centers = np.array([feet[i][1] for i in pair])
