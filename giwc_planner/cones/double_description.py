@@ -28,7 +28,7 @@ inputs are scaled and rounded to integers first, see :func:`compute_integer_gene
 """
 
 from fractions import Fraction
-from typing import Optional, Tuple
+from typing import Optional
 
 import cdd
 import cdd.gmp
@@ -182,21 +182,3 @@ def normalize_rows(matrix: np.ndarray) -> np.ndarray:
     norms = np.linalg.norm(matrix, axis=1)
     keep = norms > 0.0
     return matrix[keep] / norms[keep, None]
-
-
-def remove_duplicate_rows(matrix: np.ndarray, decimals: int = 10) -> Tuple[np.ndarray, int]:
-    """
-    Drop rows of a unit-row matrix that repeat an earlier row (equal to ``decimals``).
-
-    Returns
-    -------
-    tuple
-        The matrix without repeated rows (first occurrences, in order), and how many rows
-        were dropped.
-
-    """
-    if len(matrix) == 0:
-        return matrix, 0
-    _, first = np.unique(np.round(matrix, decimals), axis=0, return_index=True)
-    kept = np.sort(first)
-    return matrix[kept], len(matrix) - len(kept)

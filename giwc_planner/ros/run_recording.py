@@ -65,12 +65,6 @@ class RunRecording:
         self.enabled = True
 
     @property
-    def bag_path(self) -> Optional[str]:
-        """Return the directory of the open bag, if any."""
-        bag = self._recorder.bag
-        return None if bag is None else bag.path
-
-    @property
     def key(self) -> Optional[Hashable]:
         """Return the key of the sequence whose bag is open."""
         return self._recorder.key

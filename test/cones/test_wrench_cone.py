@@ -16,8 +16,7 @@
 
 import math
 
-from giwc_planner.cones.double_description import (compute_face_from_span, normalize_rows,
-                                                   remove_duplicate_rows)
+from giwc_planner.cones.double_description import compute_face_from_span, normalize_rows
 from giwc_planner.cones.wrench_cone import (compute_surface_face, compute_surface_span,
                                             compute_surface_to_world)
 from giwc_planner.geometry.contact import make_surface
@@ -68,6 +67,15 @@ def _random_wrenches(surface, rng, count):
         wrenches[index] = point + rng.normal(size=6) * 10.0 ** rng.uniform(-5.0, 0.0)
     wrenches[half:] = rng.normal(size=(count - half, 6))
     return wrenches / np.linalg.norm(wrenches, axis=1)[:, None]
+
+
+def remove_duplicate_rows(matrix: np.ndarray, decimals: int = 10):
+    """Return a unit-row matrix without rows repeating an earlier one (to ``decimals``)."""
+    if len(matrix) == 0:
+        return matrix, 0
+    _, first = np.unique(np.round(matrix, decimals), axis=0, return_index=True)
+    kept = np.sort(first)
+    return matrix[kept], len(matrix) - len(kept)
 
 
 @pytest.mark.parametrize('model', MODELS)
