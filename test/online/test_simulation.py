@@ -72,15 +72,17 @@ def test_noise_breaks_plans_that_ride_the_cone_boundary(online):
     assert exact.status == 'ok' and exact.infeasible_steps == 0
 
 
-def test_a_mass_error_changes_no_realizability_when_the_robot_tracks_accelerations(online):
+def test_a_mass_error_changes_no_realizability_when_the_robot_tracks_accelerations():
     """A cone is a cone: 10 % more mass, same motion, same residuals."""
-    light = simulate(WALK.sequence, SETTINGS, 'receding', online=online,
+    # Each run on a planner of its own: a shared one would warm-start the second run's
+    # plans from the first's, and IPOPT's iterates (within its tolerance) then differ by
+    # up to 1e-5 m with the machine's BLAS; from the same start the runs are identical.
+    light = simulate(WALK.sequence, SETTINGS, 'receding', online=OnlinePlanner(SETTINGS),
                      disturbances=Disturbances(0.0, 0.0, 0.0))
-    heavy = simulate(WALK.sequence, SETTINGS, 'receding', online=online,
+    heavy = simulate(WALK.sequence, SETTINGS, 'receding', online=OnlinePlanner(SETTINGS),
                      disturbances=Disturbances(0.1, 0.0, 0.0))
-    # (1e-6: the second reference plan is warm-started from the first, not bit-identical.)
-    np.testing.assert_allclose(heavy.positions, light.positions, atol=1e-6)
-    np.testing.assert_allclose(heavy.residuals, light.residuals, atol=1e-9)
+    np.testing.assert_allclose(heavy.positions, light.positions, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(heavy.residuals, light.residuals, rtol=0.0, atol=1e-9)
 
 
 def test_a_force_controlled_robot_feels_the_mass_error(online):
