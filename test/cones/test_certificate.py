@@ -25,6 +25,7 @@ through the cache's canonical frame.
 """
 
 from fractions import Fraction
+import functools
 import itertools
 import math
 
@@ -131,14 +132,18 @@ def check_cone(surfaces, cone, facets=None):
 
     The extreme rays are cddlib's double description of the face rows alone; where that
     is not consistent, the face form is checked against every facet of the true cone
-    instead (``facets``, or :func:`exact_facets`), which bounds the same distance.
+    instead (``facets``: the rows, or a function of no argument returning them; by
+    default :func:`exact_facets`), which bounds the same distance.
     """
     faces = cone.faces
     generator_residual = float(np.max(faces @ true_generators(surfaces)))
     rays = extreme_rays(faces)
     if rays is None:
-        return generator_residual, facets_outside(faces, exact_facets(surfaces)
-                                                  if facets is None else facets)
+        if facets is None:
+            facets = exact_facets(surfaces)
+        elif callable(facets):
+            facets = facets()
+        return generator_residual, facets_outside(faces, facets)
     return generator_residual, float(np.max(ray_distances(surfaces, rays)))
 
 
@@ -172,8 +177,10 @@ def test_dense_sweep_has_no_too_permissive_cone():
     methods, losses, worst_ray, worst_generator = {}, [], 0.0, 0.0
     failures = []
     for label, feet in sweep_stances():
+        # The true facets, where a path needs them, are computed once for both paths.
+        facets = functools.lru_cache(maxsize=1)(functools.partial(exact_facets, feet))
         for path, cone in (('compute', compute_giwc(feet)), ('cache', cache.get(feet))):
-            generator_residual, ray = check_cone(feet, cone)
+            generator_residual, ray = check_cone(feet, cone, facets)
             methods[cone.method] = methods.get(cone.method, 0) + 1
             worst_ray = max(worst_ray, ray)
             if ray > REALIZABLE:
