@@ -15,13 +15,17 @@
 """Shared fixtures of the ROS 2 integration tests (see ``ros_harness.py``)."""
 
 import os
+from pathlib import Path
 
+from domains import random_domain_id
 import pytest
 from ros2cli_harness import colcon_build, require_ros2, Ros2Cli
-from ros_harness import random_domain_id
 
 # Whatever a test starts, ROS 2 discovery stays on this machine.
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+# ... and announces itself more often at first (see the file): no 3 s discovery stalls.
+os.environ.setdefault('FASTRTPS_DEFAULT_PROFILES_FILE',
+                      str(Path(__file__).resolve().parent / 'fastdds_discovery.xml'))
 
 
 @pytest.fixture(scope='module')
