@@ -25,7 +25,6 @@ contact-sequence bag (``test/data/<scenario>/``), optionally re-stamped.
 from contextlib import contextmanager
 import os
 from pathlib import Path
-import random
 import signal
 import subprocess
 import sys
@@ -33,6 +32,7 @@ import time
 from typing import Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
+from domains import random_domain_id  # noqa: F401 (re-exported for the tests)
 from geometry_msgs.msg import PoseArray
 from giwc_planner.formats.encoding import SLOT_STAMP_NANOSEC, SLOT_STAMP_SEC
 from giwc_planner.formats.stamps import split_stamp
@@ -66,11 +66,6 @@ DISCOVERY_TIMEOUT_S = 30.0
 SETTLE_S = 0.5
 
 MESSAGE_TYPES = {name: message_class(topic.type_name) for name, topic in TOPICS.items()}
-
-
-def random_domain_id() -> int:
-    """Return a random ROS domain id in 100..199 (one per test module)."""
-    return random.SystemRandom().randint(100, 199)
 
 
 def ros_environment(domain_id: int, base: Optional[Dict[str, str]] = None) -> Dict[str, str]:

@@ -20,7 +20,8 @@
 receding-horizon mode, with recording on, the client tracking the plans perfectly.
 
 One ``planner_node`` subprocess per formulation, recording setting and set of scenario
-planner overrides, on a random ``ROS_DOMAIN_ID`` in 100-199 with
+planner overrides, on a random ``ROS_DOMAIN_ID`` in 100-199 (or ``GIWC_BENCH_DOMAIN_ID``
+where it is set: a test runner gives each of its workers domains of their own) with
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (discovery wait bounded, every node stopped by
 process group). An in-process rclpy client publishes each scenario's sequence with fresh
 stamps, one at a time, and times the ``com_path`` arrivals against the ``plan_time_s`` the
@@ -50,6 +51,18 @@ REPLAN_OVERHEAD_TARGET_S = 0.005
 #: Planning frame of the latency messages (the node's default ``frame_id``).
 FRAME_ID = 'world'
 PACKAGE_ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+#: Environment variable that fixes the benchmark's ROS domain id.
+DOMAIN_VARIABLE = 'GIWC_BENCH_DOMAIN_ID'
+
+
+def choose_domain_id() -> int:
+    """Return ``GIWC_BENCH_DOMAIN_ID`` (0-232) where it is set, else a random id in 100-199."""
+    text = os.environ.get(DOMAIN_VARIABLE, '').strip()
+    if not text:
+        return random.randint(100, 199)
+    if not text.isdigit() or int(text) > 232:
+        raise ValueError(f'{DOMAIN_VARIABLE} must be a ROS domain id in 0-232, got {text!r}')
+    return int(text)
 
 
 def format_ms(value: Optional[float]) -> str:
@@ -127,7 +140,7 @@ def run_latency(scenarios: List[str], formulations: List[str], repeats: int,
 
     """
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    os.environ['ROS_DOMAIN_ID'] = str(random.randint(100, 199))
+    os.environ['ROS_DOMAIN_ID'] = str(choose_domain_id())
     offline = {(row['scenario'], row['formulation']): row for row in offline_rows}
     groups: Dict[str, List] = {}
     for name in scenarios:
@@ -227,7 +240,7 @@ def run_node_replan(scenarios: List[str], rate_hz: float, horizon_s: float, cop_
 
     """
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-    os.environ['ROS_DOMAIN_ID'] = str(random.randint(100, 199))
+    os.environ['ROS_DOMAIN_ID'] = str(choose_domain_id())
     work_dir = tempfile.mkdtemp(prefix='giwc_bench_node_replan_')
     log_path = os.path.join(work_dir, 'node.log')
     client = make_latency_client()

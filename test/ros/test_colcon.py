@@ -23,11 +23,11 @@ sequence sent by ``giwc-publish``.
 
 import os
 from pathlib import Path
-import random
 import signal
 import subprocess
 import sys
 
+from domains import random_domain_id
 import pytest
 
 pytestmark = pytest.mark.ros
@@ -60,7 +60,7 @@ def test_installed_node_plans(workspace, tmp_path):
     package = workspace / 'giwc_planner'
     site = next((package / 'lib').glob('python3*/site-packages'))
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               ROS_DOMAIN_ID=str(random.randint(100, 199)),
+               ROS_DOMAIN_ID=str(random_domain_id()),
                AMENT_PREFIX_PATH=os.pathsep.join([str(package), sys.prefix]),
                PYTHONPATH=str(site))
     params = package / 'share' / 'giwc_planner' / 'config' / 'planner.yaml'

@@ -40,7 +40,7 @@ from nav_msgs.msg import Odometry
 from overload import pads_sequence
 import psutil
 import pytest
-from ros_harness import connected_client, NodeProcess, ros_environment
+from ros_harness import connected_client, NodeProcess, random_domain_id, ros_environment
 from std_msgs.msg import MultiArrayDimension
 
 FRAME = 'world'
@@ -287,7 +287,10 @@ def test_counters_make_a_flood_visible(client):
 
 def own_domain() -> int:
     """Return a domain id for a node of its own (not the module node's)."""
-    return 100 + (int(os.environ.get('ROS_DOMAIN_ID', '0')) - 100 + 37) % 100
+    module_domain = os.environ.get('ROS_DOMAIN_ID')
+    while str(domain := random_domain_id()) == module_domain:
+        pass
+    return domain
 
 
 def write_params(path: Path, line: str) -> Path:

@@ -15,7 +15,9 @@
 """Smoke tests of giwc_planner.tools.benchmark and the seed-faithful baseline."""
 
 import json
+import os
 
+from domains import random_domain_id
 from giwc_planner.cones.giwc import compute_giwc
 from giwc_planner.formats.scenarios import load_scenario
 from giwc_planner.geometry.schedule import compute_stance_schedule, stance_surfaces
@@ -95,12 +97,16 @@ def test_seed_cone_matches_the_verified_cone():
 @pytest.mark.ros
 def test_latency_mode_runs_the_node(tmp_path, monkeypatch):
     """--latency-only starts planner_node, answers every message and reports the overhead."""
-    # run_latency picks its own ROS_DOMAIN_ID; monkeypatch restores the environment after.
+    # run_latency sets ROS_DOMAIN_ID to GIWC_BENCH_DOMAIN_ID (this test's own share of the
+    # domains, see random_domain_id); monkeypatch restores the environment after.
     monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     monkeypatch.setenv('ROS_DOMAIN_ID', '0')
+    domain = random_domain_id()
+    monkeypatch.setenv('GIWC_BENCH_DOMAIN_ID', str(domain))
     out = tmp_path / 'latency.json'
     assert benchmark.main(['--latency-only', '--scenarios', 'flat_straight', '--formulations',
                            'span', '--latency-repeats', '1', '--out', str(out)]) == 0
+    assert os.environ['ROS_DOMAIN_ID'] == str(domain)
     rows = json.loads(out.read_text(encoding='utf-8'))['latency']
     assert sorted(row['record'] for row in rows) == [False, True]
     for row in rows:
