@@ -124,9 +124,10 @@ def test_receding_windows_along_the_reference_stay_feasible():
         assert plan.verification <= SETTINGS.verify_tolerance
         assert check_on_true_contacts(plan, WALK.sequence).passed
     assert online.counters['fallbacks'] == 0 and online.counters['failures'] == 0
-    # The window structure built by accept serves every re-plan: no build after it.
+    # The window structure built by accept serves every re-plan: no build after it (the
+    # same objects, not a time bound: 2 ms against a 10 ms build failed on a loaded machine).
     assert list(online.planner._structures.values()) == structures
-    assert max(builds) < 2e-3  # a cache lookup, not a build (~10 ms)
+    assert all(build >= 0.0 for build in builds) and len(builds) == n - 2
     assert online.counters['warm'] == n - 2
 
 

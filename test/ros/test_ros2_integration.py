@@ -258,7 +258,11 @@ def test_plan_on_simulated_time_seen_with_the_cli(ros2cli, sim_launch):
     time.sleep(0.05)
     fresh = world.send('box', world.sim_ns())
     status = world.status(fresh, ('planned', 'replanned', 'failed'))
-    assert status['event'] == 'planned' and 'from com_state' in status['message'], status
+    # 'planned' (the reference from the state at t = 0) when the node takes the sequence
+    # within one step of its stamp, 'replanned' (a re-plan from the state) when later: at
+    # SIM_SPEED one step (0.1 s) is 10 ms of wall time, which a loaded machine can take.
+    assert status['event'] in ('planned', 'replanned'), status
+    assert 'from com_state' in status['message'], status
     path = [p for p in world.paths if stamp_to_ns(p.header.stamp) == fresh][-1]
     first = path.poses[0].pose.position
     assert (first.x, first.y, first.z) == pytest.approx(position, abs=1e-6)
