@@ -5,6 +5,9 @@
 # random ROS_DOMAIN_ID. The tests of the `ros2` command line (test/ros/test_ros2_cli.py)
 # are skipped, with the reason, where setup_env.sh found neither the ros2cli wheels nor a
 # `ros2` on PATH (GIWC_REQUIRE_ROS2CLI=1 fails them instead, as in CI).
+# The tests run on GIWC_TEST_WORKERS pytest-xdist workers (default 2, this machine's
+# cores; 0 runs them in this process), one test module per worker at a time, the ROS
+# modules first (test/conftest.py); BLAS stays single-threaded, as in the planning process.
 # Usage: bash scripts/test.sh [pytest options...]
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -12,5 +15,8 @@ bash "$root/scripts/setup_env.sh" --test
 venv=${GIWC_VENV:-$root/.venv}
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export MPLBACKEND=Agg
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1} OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
+export MKL_NUM_THREADS=${MKL_NUM_THREADS:-1}
 cd "$root"
-"$venv/bin/python" -m pytest -q -p no:cacheprovider test "$@"
+"$venv/bin/python" -m pytest -q -p no:cacheprovider -n "${GIWC_TEST_WORKERS:-2}" \
+    --dist loadfile --no-loadscope-reorder test "$@"

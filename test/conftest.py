@@ -14,8 +14,10 @@
 
 """Shared fixtures of the ROS 2 integration tests (see ``ros_harness.py``)."""
 
+import fcntl
 import os
 from pathlib import Path
+import shutil
 
 from domains import random_domain_id
 import pytest
@@ -38,8 +40,25 @@ def domain_id():
 
 @pytest.fixture(scope='session')
 def colcon_install(tmp_path_factory):
-    """Build the package with colcon once per session; return the install directory."""
-    return colcon_build(tmp_path_factory.mktemp('colcon_ws'))
+    """
+    Build the package with colcon once per test run; return the install directory.
+
+    Under pytest-xdist the workers share one build in the run's common temporary
+    directory: the first worker to get here builds it, holding a file lock, and the others
+    wait for the lock (colcon_build's own timeout bounds the wait) and reuse it.
+    """
+    if 'PYTEST_XDIST_WORKER' not in os.environ:
+        return colcon_build(tmp_path_factory.mktemp('colcon_ws'))
+    root = tmp_path_factory.getbasetemp().parent  # one per run, shared by its workers
+    workspace = root / 'colcon_ws'
+    with open(root / 'colcon_ws.lock', 'w') as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not (workspace / 'built').exists():
+            shutil.rmtree(workspace, ignore_errors=True)  # a build that failed before
+            workspace.mkdir()
+            colcon_build(workspace)
+            (workspace / 'built').touch()
+    return workspace / 'install'
 
 
 @pytest.fixture(scope='session')
@@ -54,3 +73,19 @@ def ros2cli(ros2_command, colcon_install, domain_id, tmp_path_factory):
     cli = Ros2Cli(ros2_command, colcon_install, domain_id, tmp_path_factory.mktemp('ros2cli'))
     yield cli
     cli.close()
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """
+    Start the long ROS modules first (for ``pytest -n N --dist loadfile``).
+
+    The modules of ``test/ros/`` spend most of their time waiting for processes and
+    discovery; collected first, the other worker's CPU-bound modules fill those waits
+    instead of the ROS modules trailing at the end (with ``--no-loadscope-reorder``, which
+    keeps this order; pytest-xdist's own order is by number of tests). ``--dist loadfile``,
+    not ``loadgroup``: pytest-xdist 3.8 marks groups in ``item._nodeid``, which pytest 9 no
+    longer reads.
+    """
+    ros_folder = Path(__file__).resolve().parent / 'ros'
+    items.sort(key=lambda item: 0 if ros_folder in Path(str(item.fspath)).parents else 1)

@@ -26,6 +26,8 @@ def random_domain_id() -> int:
     run at the same time on different workers never share a domain.
     """
     count = max(1, int(os.environ.get('PYTEST_XDIST_WORKER_COUNT', '1')))
+    if count > 50:  # a module's own second domain needs a share of two at least
+        raise RuntimeError(f'{count} pytest-xdist workers: the tests support 50 at most')
     worker = os.environ.get('PYTEST_XDIST_WORKER', 'gw0')
     index = int(worker[2:]) if worker[2:].isdigit() else 0
     share = 100 // count
