@@ -75,17 +75,35 @@ def ros2cli(ros2_command, colcon_install, domain_id, tmp_path_factory):
     cli.close()
 
 
+#: The longest modules, longest first: wall seconds of a one-process run (2026-12-24, this
+#: machine). Only the order of the run depends on them: pytest-xdist hands each worker the
+#: next module when it is free, and longest-first keeps one long module from trailing.
+LONG_MODULES = {
+    'ros/test_ros2_integration.py': 25.0, 'ros/test_reliability.py': 21.0,
+    'ros/test_hostile_inputs.py': 20.0, 'cones/test_certificate.py': 18.0,
+    'ros/test_node.py': 15.0, 'ros/test_in_the_loop.py': 14.0, 'ros/test_ros2_cli.py': 11.0,
+    'cones/test_giwc.py': 8.0, 'runtime/test_planning_service.py': 6.0,
+    'test_flake8.py': 4.5, 'ros/test_bag_replay.py': 4.5, 'ros/test_colcon.py': 4.0,
+    'tools/test_benchmark.py': 4.0, 'formats/test_fuzz.py': 3.7,
+    'online/test_simulation.py': 3.5, 'tools/test_sim.py': 3.4,
+}
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config, items):
     """
-    Start the long ROS modules first (for ``pytest -n N --dist loadfile``).
+    Order the modules longest first (for ``pytest -n N --dist loadfile``).
 
-    The modules of ``test/ros/`` spend most of their time waiting for processes and
-    discovery; collected first, the other worker's CPU-bound modules fill those waits
-    instead of the ROS modules trailing at the end (with ``--no-loadscope-reorder``, which
-    keeps this order; pytest-xdist's own order is by number of tests). ``--dist loadfile``,
-    not ``loadgroup``: pytest-xdist 3.8 marks groups in ``item._nodeid``, which pytest 9 no
-    longer reads.
+    :data:`LONG_MODULES` first, by their time, then the rest in collection order; within
+    a module the order stays. With ``--no-loadscope-reorder`` pytest-xdist keeps this
+    order (its own is by number of tests). ``--dist loadfile``, not ``loadgroup``:
+    pytest-xdist 3.8 marks groups in ``item._nodeid``, which pytest 9 no longer reads.
     """
-    ros_folder = Path(__file__).resolve().parent / 'ros'
-    items.sort(key=lambda item: 0 if ros_folder in Path(str(item.fspath)).parents else 1)
+    here = Path(__file__).resolve().parent
+
+    def weight(item):
+        path = Path(str(item.fspath)).resolve()
+        return -LONG_MODULES.get(path.relative_to(here).as_posix()
+                                 if here in path.parents else '', 0.0)
+
+    items.sort(key=weight)
