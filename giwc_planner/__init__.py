@@ -16,18 +16,28 @@
 giwc_planner: GIWC-based CoM trajectory planning for multi-contact humanoid locomotion.
 
 The core (contacts, cones, schedule, optimizer, encoding, recording) is plain Python; only
-:mod:`giwc_planner.ros.planner_node` imports rclpy.
+:mod:`giwc_planner.ros` imports rclpy. The public names below are imported on first use.
 """
 
-from .cones.cache import GiwcCache
-from .cones.giwc import compute_giwc, Giwc
-from .exceptions import (ConeError, ContactError, EncodingError, GiwcPlannerError,
-                         InfeasibleStanceError, OcpFailed, ParameterError, ScenarioError)
-from .geometry.contact import ContactSurface, make_surface
-from .geometry.schedule import compute_stance_schedule, ContactPhase, ContactSequence
-from .plan import Plan
-from .planner import Planner
-from .settings import PlannerSettings
+import importlib
+from typing import List
+
+#: Public name -> the submodule that defines it. Imported on first use (PEP 562), so that
+#: ``import giwc_planner.<module>`` (the node, the planning process, the tools) loads
+#: only what that module needs, not the cones, the planner, SciPy and CasADi.
+_EXPORTS = {
+    'GiwcCache': '.cones.cache',
+    'compute_giwc': '.cones.giwc', 'Giwc': '.cones.giwc',
+    'ConeError': '.exceptions', 'ContactError': '.exceptions', 'EncodingError': '.exceptions',
+    'GiwcPlannerError': '.exceptions', 'InfeasibleStanceError': '.exceptions',
+    'OcpFailed': '.exceptions', 'ParameterError': '.exceptions', 'ScenarioError': '.exceptions',
+    'ContactSurface': '.geometry.contact', 'make_surface': '.geometry.contact',
+    'compute_stance_schedule': '.geometry.schedule', 'ContactPhase': '.geometry.schedule',
+    'ContactSequence': '.geometry.schedule',
+    'Plan': '.plan',
+    'Planner': '.planner',
+    'PlannerSettings': '.settings',
+}
 
 __version__ = '0.1.0'
 
@@ -52,3 +62,18 @@ __all__ = [
     'compute_stance_schedule',
     'make_surface',
 ]
+
+
+def __getattr__(name: str):
+    """Import a public name from its submodule on first use (see ``_EXPORTS``)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value  # later lookups skip __getattr__
+    return value
+
+
+def __dir__() -> List[str]:
+    """List the module's names, the lazily imported public ones included."""
+    return sorted(set(globals()) | set(__all__))

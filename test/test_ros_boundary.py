@@ -98,3 +98,32 @@ def test_giwc_plan_runs_and_records_without_ros(tmp_path, scenario):
                       '/com_trajectory', '/contact_markers', '/planner_status'}
     last = paths[-1].poses[-1].pose.position
     assert abs(last.y - 1.7) < 1e-9 and len(paths[-1].poses) == 74
+
+
+#: What the node process must not import: the planning stack lives in the planning process.
+PLANNING_MODULES = ('casadi', 'scipy', 'cdd', 'flint', 'giwc_planner.planner',
+                    'giwc_planner.cones', 'giwc_planner.ocp', 'giwc_planner.online.replanner')
+
+
+@pytest.mark.parametrize('module', ['giwc_planner', 'giwc_planner.ros.planner_node'])
+def test_the_node_process_does_not_load_the_planning_stack(module):
+    """The package and the node import neither the planner nor CasADi, SciPy or cddlib."""
+    code = (f'import sys, importlib\nimportlib.import_module({module!r})\n'
+            f'print(sorted(m for m in sys.modules if m.split(".")[0] in {PLANNING_MODULES!r}'
+            f' or any(m == p or m.startswith(p + ".") for p in {PLANNING_MODULES!r})))\n')
+    result = subprocess.run([sys.executable, '-c', code], cwd=ROOT, capture_output=True,
+                            text=True, timeout=120.0)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert result.stdout.strip() == '[]', result.stdout
+
+
+def test_public_names_still_import_from_the_package():
+    """The lazily imported names of giwc_planner and giwc_planner.online resolve."""
+    import giwc_planner
+    import giwc_planner.online
+    for package in (giwc_planner, giwc_planner.online):
+        for name in package.__all__:
+            assert getattr(package, name) is not None, (package.__name__, name)
+        assert set(package.__all__) <= set(dir(package))
+        with pytest.raises(AttributeError):
+            package.not_a_name  # noqa: B018

@@ -19,11 +19,18 @@ Planning in the loop: time-anchored re-plans, receding horizon, closed-loop simu
 :class:`OnlinePlanner` re-plans an accepted sequence from measured states at absolute
 times (:mod:`.timing`, :mod:`.window`, :mod:`.replanner`); :mod:`.simulation` closes the
 loop on a point mass with pushes, a mass error and state noise; :mod:`.walks` generates the
-long walks of the benchmarks. Pure Python, no ROS.
+long walks of the benchmarks; :mod:`.requests` holds the node's plan jobs. Pure Python, no
+ROS.
 """
 
-from .replanner import OnlinePlanner, Track
-from .timing import compute_start_step, propagate_state, shift_sequence
+import importlib
+from typing import List
+
+#: Public name -> its submodule, imported on first use (PEP 562): the node imports
+#: :mod:`.requests` without loading the re-planner (and CasADi).
+_EXPORTS = {'OnlinePlanner': '.replanner', 'Track': '.replanner',
+            'compute_start_step': '.timing', 'propagate_state': '.timing',
+            'shift_sequence': '.timing'}
 
 __all__ = [
     'compute_start_step',
@@ -32,3 +39,18 @@ __all__ = [
     'shift_sequence',
     'Track',
 ]
+
+
+def __getattr__(name: str):
+    """Import a public name from its submodule on first use (see ``_EXPORTS``)."""
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value  # later lookups skip __getattr__
+    return value
+
+
+def __dir__() -> List[str]:
+    """List the module's names, the lazily imported public ones included."""
+    return sorted(set(globals()) | set(__all__))

@@ -79,7 +79,7 @@ from ..formats.pairing import PAIRED, SequencePairer, SUPERSEDED
 from ..formats.plan_cdr import SERIALIZERS
 from ..formats.topics import DIAGNOSTICS_TOPIC, PLAN_TOPICS, RELIABLE, TOPICS
 from ..geometry.schedule import compute_stance_schedule, ContactSequence
-from ..online.session import PlanRequest
+from ..online.requests import PlanRequest
 from ..recording import InputMessage, qos_profiles_yaml_from_endpoints, RecordingLimits
 from ..runtime import JobResult, PlanningService
 from ..settings import settings_from_parameters
