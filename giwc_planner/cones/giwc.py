@@ -45,6 +45,8 @@ unproved face form is never returned.
 """
 
 from dataclasses import dataclass
+from fractions import Fraction
+import math
 import time
 from typing import List, Optional, Sequence, Tuple
 
@@ -342,12 +344,17 @@ def _propose_exact(span: ExactSpan) -> Tuple[FaceCertificate, int]:
         raise ConeError(f'cddlib (exact) failed: {err}') from err
     if inequalities.lin_set or not len(inequalities.array):
         raise ConeError('the exact cone is not pointed and full-dimensional')
-    # cdd row [0, h] means h @ x >= 0: faces -h; incidences read exactly.
-    exact_rows = [[-value for value in row[1:]] for row in inequalities.array
+    # cdd row [0, h] means h @ x >= 0: faces -h; incidences read exactly, on integer rows
+    # (each rational row times the lcm of its denominators: the same direction) and the
+    # integer generators, in Python integers (Fraction sums took 0.37 s a cone).
+    exact_rows = [[-Fraction(value) for value in row[1:]] for row in inequalities.array
                   if any(value != 0 for value in row[1:])]
-    columns = [[int(v) for v in column] for column in span.columns]
-    incidence = np.array([[sum(a * b for a, b in zip(row, column)) == 0 for column in columns]
-                          for row in exact_rows])
+    integer_rows = []
+    for row in exact_rows:
+        scale = math.lcm(*(value.denominator for value in row))
+        integer_rows.append([value.numerator * (scale // value.denominator) for value in row])
+    columns = np.array([[int(v) for v in column] for column in span.columns], dtype=object)
+    incidence = (np.array(integer_rows, dtype=object) @ columns.T) == 0
     proposal = normalize_rows(np.array(exact_rows, dtype=float))
     return certify_face_form(proposal, span, incidence, dependent_volume=0.0), len(proposal)
 
