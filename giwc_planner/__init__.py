@@ -19,8 +19,7 @@ The core (contacts, cones, schedule, optimizer, encoding, recording) is plain Py
 :mod:`giwc_planner.ros` imports rclpy. The public names below are imported on first use.
 """
 
-import importlib
-from typing import List
+from .lazy import lazy_exports
 
 #: Public name -> the submodule that defines it. Imported on first use (PEP 562), so that
 #: ``import giwc_planner.<module>`` (the node, the planning process, the tools) loads
@@ -64,16 +63,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    """Import a public name from its submodule on first use (see ``_EXPORTS``)."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
-    value = getattr(importlib.import_module(module, __name__), name)
-    globals()[name] = value  # later lookups skip __getattr__
-    return value
-
-
-def __dir__() -> List[str]:
-    """List the module's names, the lazily imported public ones included."""
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, __all__)

@@ -23,8 +23,7 @@ long walks of the benchmarks; :mod:`.requests` holds the node's plan jobs. Pure 
 ROS.
 """
 
-import importlib
-from typing import List
+from ..lazy import lazy_exports
 
 #: Public name -> its submodule, imported on first use (PEP 562): the node imports
 #: :mod:`.requests` without loading the re-planner (and CasADi).
@@ -41,16 +40,4 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    """Import a public name from its submodule on first use (see ``_EXPORTS``)."""
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
-    value = getattr(importlib.import_module(module, __name__), name)
-    globals()[name] = value  # later lookups skip __getattr__
-    return value
-
-
-def __dir__() -> List[str]:
-    """List the module's names, the lazily imported public ones included."""
-    return sorted(set(globals()) | set(__all__))
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, __all__)
