@@ -18,11 +18,17 @@ import fcntl
 import os
 from pathlib import Path
 import shutil
+import signal
 
 from domains import random_domain_id
 import pytest
 from ros2cli_harness import colcon_build, require_ros2, Ros2Cli
 
+# The tests stop the processes they start with SIGINT. A shell without job control starts
+# background commands with SIGINT ignored, and an ignored signal stays ignored across exec:
+# every child would then ignore it too. Python's own handler is reset to the default at exec.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 # Whatever a test starts, ROS 2 discovery stays on this machine.
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 # ... and announces itself more often at first (see the file): no 3 s discovery stalls.

@@ -12,10 +12,13 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The test environment's ROS settings: disjoint domains per worker, the discovery profile."""
+"""The test environment: disjoint ROS domains per worker, the discovery profile, SIGINT."""
 
 import os
 from pathlib import Path
+import signal
+import subprocess
+import sys
 import xml.etree.ElementTree as ElementTree
 
 from domains import random_domain_id
@@ -56,3 +59,17 @@ def test_discovery_profile_is_the_default_and_only_changes_announcements():
     assert [child.tag[len(NAMESPACE):] for child in config] == [
         'initialAnnouncements', 'leaseAnnouncement']
     assert len(list(participant.iter())) == 12, 'only the announcement periods are set'
+
+
+def test_children_get_sigint_even_when_the_suite_was_started_ignoring_it():
+    """Started with SIGINT ignored, the conftest still lets the processes it starts get it."""
+    here = Path(__file__).resolve().parent
+    grandchild = 'import signal; print(signal.getsignal(signal.SIGINT) == signal.SIG_IGN)'
+    child = (f'import sys, subprocess; sys.path.insert(0, {str(here)!r}); import conftest; '
+             f'print(subprocess.run([sys.executable, "-c", {grandchild!r}], '
+             f'capture_output=True, text=True).stdout.strip())')
+    result = subprocess.run(
+        [sys.executable, '-c', child], capture_output=True, text=True, timeout=60,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert result.stdout.strip() == 'False', result.stdout  # not ignored in the grandchild
