@@ -152,7 +152,8 @@ def run(argv: Optional[List[str]] = None) -> Dict[str, object]:
                                                       str(record['scenario']))
         except (OSError, GiwcPlannerError) as err:
             record['output_error'] = str(err)
-    failed_input = record['status'] in ('scenario_error', 'parameter_error')
+    # The input is wrong: the file, the parameters, or contacts these settings cannot take.
+    failed_input = record['status'] in ('scenario_error', 'parameter_error', 'contact_error')
     record['exit_code'] = 0 if record['status'] == 'ok' else (2 if failed_input else 1)
     return record
 

@@ -69,6 +69,22 @@ def test_user_scenario_file_plans(tmp_path):
     assert 'two_feet: planned 20 steps' in result.stdout
 
 
+def test_contacts_off_the_params_files_grid_are_bad_input(tmp_path):
+    """A params file whose dt the scenario's contact times miss: contact_error, exit 2."""
+    scenario = tmp_path / 'two_feet.yaml'
+    scenario.write_text(
+        'name: two_feet\ngoal: [0.05, 0.0, 0.65]\nstart: [0.0, 0.0, 0.65]\ncontacts:\n'
+        '  - {name: left, center: [0.0, 0.1, 0.0], t_on: 0.0, t_off: 2.0}\n'
+        '  - {name: right, center: [0.0, -0.1, 0.0], t_on: 0.0, t_off: 2.0}\n')
+    params = tmp_path / 'params.yaml'
+    params.write_text('/**:\n  ros__parameters:\n    dt: 0.3\n')
+    result = run_cli(str(scenario), '--params', str(params), '--out', str(tmp_path),
+                     '--json', '--no-plots')
+    record = json.loads(result.stdout.strip().splitlines()[-1])
+    assert record['status'] == 'contact_error' and 'dt = 0.3 s' in record['message'], record
+    assert result.returncode == 2, 'bad input (exit 2), not a planning failure (exit 1)'
+
+
 @pytest.mark.parametrize('content, status, fragment', [
     (None, 'scenario_error', 'unknown scenario'),
     ('goal: [0, 0, 0.7]\ncontacts: [ {name: a, center: [0, 0', 'scenario_error', 'line'),
