@@ -108,7 +108,7 @@ def pytest_collection_modifyitems(config, items):
     here = Path(__file__).resolve().parent
 
     def weight(item):
-        path = Path(str(item.fspath)).resolve()
+        path = Path(item.path).resolve()
         return -LONG_MODULES.get(path.relative_to(here).as_posix()
                                  if here in path.parents else '', 0.0)
 

@@ -109,8 +109,11 @@ def colcon_build(base: Path) -> Path:
     if not COLCON.exists():
         pytest.fail(f'colcon not found next to {sys.executable}: install requirements-test.txt')
     source = Path(base) / 'src' / PACKAGE
+    # Not what tests of the other worker may be writing meanwhile (a file that goes
+    # away during the copy fails it): Hypothesis's database, recordings, caches.
     shutil.copytree(REPO_ROOT, source, ignore=shutil.ignore_patterns(
-        '.venv', '.git', 'build', 'install', 'log', 'out', '*.egg-info', '__pycache__'))
+        '.venv', '.git', 'build', 'install', 'log', 'out', '*.egg-info', '__pycache__',
+        '.hypothesis', '.pytest_cache', 'giwc_recordings'))
     result = subprocess.run([str(COLCON), 'build', '--packages-select', PACKAGE],
                             cwd=base, capture_output=True, text=True, timeout=600,
                             stdin=subprocess.DEVNULL)

@@ -349,6 +349,8 @@ def _propose_exact(span: ExactSpan) -> Tuple[FaceCertificate, int]:
     # integer generators, in Python integers (Fraction sums took 0.37 s a cone).
     exact_rows = [[-Fraction(value) for value in row[1:]] for row in inequalities.array
                   if any(value != 0 for value in row[1:])]
+    if not exact_rows:
+        raise ConeError('the exact cone has no face: it is all of R^6')
     integer_rows = []
     for row in exact_rows:
         scale = math.lcm(*(value.denominator for value in row))

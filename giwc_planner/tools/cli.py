@@ -22,7 +22,7 @@
 
 Exit status: 0 when a feasible, converged trajectory was found; 1 when the planner found
 none (infeasible stance, IPOPT failure); 2 for bad input (unknown scenario, malformed file,
-bad parameters).
+bad parameters, contacts the settings cannot take: ``contact_error``).
 """
 
 import argparse

@@ -76,12 +76,13 @@ def test_a_mass_error_changes_no_realizability_when_the_robot_tracks_acceleratio
     """A cone is a cone: 10 % more mass, same motion, same residuals."""
     # Each run on a planner of its own: a shared one would warm-start the second run's
     # plans from the first's, and IPOPT's iterates (within its tolerance) then differ by
-    # up to 1e-5 m with the machine's BLAS; from the same start the runs are identical.
+    # up to 1e-5 m with the machine's BLAS; from the same start the runs agree to rounding
+    # (bit for bit with single-threaded BLAS, as scripts/test.sh runs them).
     light = simulate(WALK.sequence, SETTINGS, 'receding', online=OnlinePlanner(SETTINGS),
                      disturbances=Disturbances(0.0, 0.0, 0.0))
     heavy = simulate(WALK.sequence, SETTINGS, 'receding', online=OnlinePlanner(SETTINGS),
                      disturbances=Disturbances(0.1, 0.0, 0.0))
-    np.testing.assert_allclose(heavy.positions, light.positions, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(heavy.positions, light.positions, rtol=0.0, atol=1e-9)
     np.testing.assert_allclose(heavy.residuals, light.residuals, rtol=0.0, atol=1e-9)
 
 
