@@ -6,7 +6,7 @@
 # are skipped, with the reason, where setup_env.sh found neither the ros2cli wheels nor a
 # `ros2` on PATH (GIWC_REQUIRE_ROS2CLI=1 fails them instead, as in CI).
 # The tests run on GIWC_TEST_WORKERS pytest-xdist workers (default 2, this machine's
-# cores; 0 runs them in this process), one test module per worker at a time, the ROS
+# cores; 0 runs them in this process), one test module per worker at a time, the longest
 # modules first (test/conftest.py); BLAS stays single-threaded, as in the planning process.
 # Usage: bash scripts/test.sh [pytest options...]
 set -euo pipefail

@@ -126,23 +126,20 @@ def facets_outside(faces, facets):
     return max(float(nnls(faces.T, facet)[1]) for facet in facets)
 
 
-def check_cone(surfaces, cone, facets=None):
+def check_cone(surfaces, cone, facets_of=None):
     """
     Check one face form at its extreme points; return (generator residual, worst ray).
 
     The extreme rays are cddlib's double description of the face rows alone; where that
     is not consistent, the face form is checked against every facet of the true cone
-    instead (``facets``: the rows, or a function of no argument returning them; by
-    default :func:`exact_facets`), which bounds the same distance.
+    instead (``facets_of()``, by default :func:`exact_facets` of ``surfaces``), which bounds
+    the same distance.
     """
     faces = cone.faces
     generator_residual = float(np.max(faces @ true_generators(surfaces)))
     rays = extreme_rays(faces)
     if rays is None:
-        if facets is None:
-            facets = exact_facets(surfaces)
-        elif callable(facets):
-            facets = facets()
+        facets = exact_facets(surfaces) if facets_of is None else facets_of()
         return generator_residual, facets_outside(faces, facets)
     return generator_residual, float(np.max(ray_distances(surfaces, rays)))
 

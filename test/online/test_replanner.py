@@ -103,13 +103,11 @@ def test_receding_windows_along_the_reference_stay_feasible():
     structures = list(online.planner._structures.values())
     assert len(structures) == 2  # the reference's N and the window's M, built by accept
     n = reference.num_steps
-    builds = []
     plan = reference
     for step in range(1, n - 1):
         # The robot is where the previous plan said (the planner's model, exactly).
         local = step - int(round(plan.start_time_s / 0.1))
         plan = online.replan(step * 0.1, plan.positions[local], plan.velocities[local])
-        builds.append(plan.build_time_s)
         end = step + plan.num_steps
         assert plan.start_time_s == pytest.approx(step * 0.1)
         if step + 20 < n:
@@ -127,7 +125,6 @@ def test_receding_windows_along_the_reference_stay_feasible():
     # The window structure built by accept serves every re-plan: no build after it (the
     # same objects, not a time bound: 2 ms against a 10 ms build failed on a loaded machine).
     assert list(online.planner._structures.values()) == structures
-    assert all(build >= 0.0 for build in builds) and len(builds) == n - 2
     assert online.counters['warm'] == n - 2
 
 
