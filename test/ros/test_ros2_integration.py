@@ -142,6 +142,13 @@ class World:
         self.wait(found, timeout_s, f'status {events} of {stamp_ns}')
         return found()[-1]
 
+    def path(self, plan_stamp_ns: int, timeout_s: float = 10.0) -> PathMsg:
+        """Wait for the last ``com_path`` stamped ``plan_stamp_ns`` (a status may come first)."""
+        def found():
+            return [p for p in self.paths if stamp_to_ns(p.header.stamp) == plan_stamp_ns]
+        self.wait(found, timeout_s, f'com_path stamped {plan_stamp_ns}')
+        return found()[-1]
+
     def publish_state(self, position, stamp_ns: int):
         """Publish a com_state at ``position`` [m], at rest, stamped ``stamp_ns``."""
         message = Odometry()
@@ -238,7 +245,7 @@ def test_plan_on_simulated_time_seen_with_the_cli(ros2cli, sim_launch):
     status = world.status(stamp_ns, ('planned', 'failed'))
     assert status['event'] == 'planned', status
     assert int(status['plan_stamp']) == stamp_ns  # the sequence's t = 0, simulated time
-    path = [p for p in world.paths if stamp_to_ns(p.header.stamp) == stamp_ns][-1]
+    path = world.path(stamp_ns)
     assert abs(stamp_to_ns(path.poses[1].header.stamp) - stamp_ns - 100_000_000) <= 1
     echo = ros2cli.run_until(['topic', 'echo', '--once', f'/{NAMESPACE}/com_path'],
                              lambda r: r.returncode == 0 and 'frame_id: world' in r.output,
@@ -256,19 +263,21 @@ def test_plan_on_simulated_time_seen_with_the_cli(ros2cli, sim_launch):
     position = (0.01, 0.02, 0.65)
     world.publish_state(position, world.sim_ns())
     time.sleep(0.05)
-    fresh = world.send('box', world.sim_ns())
+    # The sequence is stamped 3 s (0.3 s of wall time) ahead, so the node takes it before its
+    # first step has passed unless the machine stalls that long: the reference then starts
+    # from the measured state at t = 0 ('planned'; a step late, the node would re-plan from
+    # the state propagated along the reference, 'replanned', as it did on a loaded CI run).
+    fresh = world.send('box', world.sim_ns() + 3_000_000_000)
     status = world.status(fresh, ('planned', 'replanned', 'failed'))
-    # 'planned' (the reference from the state at t = 0) when the node takes the sequence
-    # within one step of its stamp, 'replanned' (a re-plan from the state) when later: at
-    # SIM_SPEED one step (0.1 s) is 10 ms of wall time, which a loaded machine can take.
-    assert status['event'] in ('planned', 'replanned'), status
+    assert status['event'] == 'planned', status
     assert 'from com_state' in status['message'], status
-    path = [p for p in world.paths if stamp_to_ns(p.header.stamp) == fresh][-1]
+    path = world.path(int(status['plan_stamp']))
     first = path.poses[0].pose.position
     assert (first.x, first.y, first.z) == pytest.approx(position, abs=1e-6)
+    world.wait(lambda: world.sim_ns() > fresh, 5.0, 'the simulated clock past the stamp')
     world.publish_state(position, time.time_ns())
     time.sleep(0.05)
-    stale = world.send('box', world.sim_ns())
+    stale = world.send('box', world.sim_ns())  # newer than `fresh`, which it replaces
     status = world.status(stale, ('planned', 'replanned', 'failed'))
     assert status['event'] == 'planned' and 'from com_state' not in status['message'], status
     call = ros2cli.run_until(['service', 'call', f'{NODE}/replan', 'std_srvs/srv/Trigger'],
