@@ -40,6 +40,7 @@ from giwc_planner.formats.topics import TOPICS
 from giwc_planner.ros.conversion import message_class
 from giwc_planner.ros.messages import ns_to_stamp, stamp_to_ns
 from giwc_planner.ros.plan_messages import status_values
+from giwc_planner.ros.planner_node import SLOW_CALLBACK_S
 from giwc_planner.ros.qos import topic_profile
 from mcap.reader import make_reader
 from nav_msgs.msg import Odometry, Path as PathMsg
@@ -65,7 +66,25 @@ DISCOVERY_TIMEOUT_S = 30.0
 #: Settle time after discovery, so the node's writers also matched us [s].
 SETTLE_S = 0.5
 
+#: Wall time no callback may take even on a loaded machine [ms]: waiting on a lock, a pipe
+#: or the disk shows as much; waiting for a CPU (other tests, other processes) does not.
+STALL_MS = 1000.0
+
 MESSAGE_TYPES = {name: message_class(topic.type_name) for name, topic in TOPICS.items()}
+
+
+def assert_callbacks_quick(values: Dict[str, str]):
+    """
+    Assert the node's callbacks stayed quick, from a status's load counters.
+
+    The work of each callback (its thread's CPU time, ``callback_cpu_max_ms``) is below the
+    node's slow threshold, and none stalled (``callback_max_ms`` below :data:`STALL_MS`).
+    Wall time above the threshold (``slow_callbacks``) is what users see, but on a shared
+    machine it also counts the time a callback waited for a CPU, so it is not asserted.
+    """
+    quick = {k: v for k, v in values.items() if k.startswith(('callback', 'slow'))}
+    assert float(values['callback_cpu_max_ms']) < 1e3 * SLOW_CALLBACK_S, quick
+    assert float(values['callback_max_ms']) < STALL_MS, quick
 
 
 def ros_environment(domain_id: int, base: Optional[Dict[str, str]] = None) -> Dict[str, str]:

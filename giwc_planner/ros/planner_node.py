@@ -140,14 +140,15 @@ def timed(name: str):
     def decorate(callback):
         @functools.wraps(callback)
         def wrapper(self, *args):
-            begin = time.perf_counter()
+            begin, begin_cpu = time.perf_counter(), time.thread_time()
             try:
                 return callback(self, *args)
             except Exception as error:  # noqa: B902 - no input may stop the executor
                 self._callback_failed(name, error)
                 return args[-1] if name == 'replan_service' else None
             finally:
-                self._callback_done(name, time.perf_counter() - begin)
+                self._callback_done(name, time.perf_counter() - begin,
+                                    time.thread_time() - begin_cpu)
         return wrapper
     return decorate
 
@@ -170,7 +171,8 @@ class PlannerNode(Node):
             'replans', 'failures', 'superseded', 'coalesced', 'message_gaps',
             'states_ignored', 'states_stale', 'slow_callbacks', 'callback_errors',
             'recording_errors'), 0)
-        self._callback_max_s: Dict[str, float] = {}
+        self._callback_max_s: Dict[str, float] = {}  # wall time [s], by callback name
+        self._callback_cpu_max_s: Dict[str, float] = {}  # its thread's CPU time [s]
         self._last_sequence_number: Dict[str, int] = {}
         self._warned: Dict[str, float] = {}
         self._last_outcome = ('ok', 'no plan yet')
@@ -305,10 +307,13 @@ class PlannerNode(Node):
         with self._lock:
             self._counts[name] = self._counts.get(name, 0) + amount
 
-    def _callback_done(self, name: str, seconds: float):
+    def _callback_done(self, name: str, seconds: float, cpu_seconds: float):
+        """Count a callback's wall time [s] and its thread's CPU time [s] in it."""
         with self._lock:
             if seconds > self._callback_max_s.get(name, 0.0):
                 self._callback_max_s[name] = seconds
+            if cpu_seconds > self._callback_cpu_max_s.get(name, 0.0):
+                self._callback_cpu_max_s[name] = cpu_seconds
             slow = seconds > SLOW_CALLBACK_S and name not in DELIVERY_CALLBACKS
             if slow:
                 self._counts['slow_callbacks'] += 1
@@ -331,8 +336,13 @@ class PlannerNode(Node):
         """Return the load counters for status values (coalesced, gaps, pairing, ...)."""
         with self._lock:
             values = {key: int(value) for key, value in self._counts.items()}
-            values['callback_max_ms'] = round(1e3 * max(
-                (v for k, v in self._callback_max_s.items() if k not in DELIVERY_CALLBACKS),
+            executor = {k: v for k, v in self._callback_max_s.items()
+                        if k not in DELIVERY_CALLBACKS}
+            slowest = max(executor, key=executor.get, default='')
+            values['callback_max_ms'] = round(1e3 * executor.get(slowest, 0.0), 3)
+            values['callback_slowest'] = slowest
+            values['callback_cpu_max_ms'] = round(1e3 * max(
+                (v for k, v in self._callback_cpu_max_s.items() if k not in DELIVERY_CALLBACKS),
                 default=0.0), 3)
             values['publish_max_ms'] = round(1e3 * max(
                 (v for k, v in self._callback_max_s.items() if k in DELIVERY_CALLBACKS),

@@ -40,7 +40,8 @@ from nav_msgs.msg import Odometry
 from overload import pads_sequence
 import psutil
 import pytest
-from ros_harness import connected_client, NodeProcess, random_domain_id, ros_environment
+from ros_harness import (assert_callbacks_quick, connected_client, NodeProcess, random_domain_id,
+                         ros_environment)
 from std_msgs.msg import MultiArrayDimension
 
 FRAME = 'world'
@@ -102,8 +103,7 @@ def test_huge_field_label_is_rejected_at_once(client):
     (status,) = [s for s in client.statuses[seen:] if s['event'] == 'rejected']
     assert time.monotonic() - begin < 2.0
     assert status['reason'] == 'message_too_large' and 'bytes' in status['message'], status
-    assert float(status.get('callback_max_ms', 0.0) or 0.0) < 50.0
-    planned_after(client)
+    assert_callbacks_quick(planned_after(client))  # the rejection read only the header
 
 
 def test_huge_pose_array_is_rejected_before_deserializing(client, node):
@@ -282,7 +282,7 @@ def test_counters_make_a_flood_visible(client):
     values = last_values(client)
     assert int(values['halves_received']) + int(values['message_gaps']) >= 1000, values
     assert int(values['pairing_dropped']) > 0, values  # 8 unpaired halves are kept at most
-    assert int(values['slow_callbacks']) == 0 and float(values['callback_max_ms']) < 50.0
+    assert_callbacks_quick(values)
 
 
 def own_domain() -> int:

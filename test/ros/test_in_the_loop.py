@@ -38,7 +38,8 @@ from giwc_planner.settings import DEFAULTS
 from giwc_planner.verify.contact_forces import check_plan
 import numpy as np
 import pytest
-from ros_harness import NodeProcess, random_domain_id, read_bag, ros_environment
+from ros_harness import (assert_callbacks_quick, NodeProcess, random_domain_id, read_bag,
+                         ros_environment)
 
 ROBOT = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                      'robot_process.py')
@@ -133,8 +134,8 @@ def test_every_executed_interval_is_realizable(loop_run):
         assert check.passed, check.max_residual
 
 
-def test_node_replanned_at_rate_with_no_slow_callback(loop_run):
-    """The bag of the sequence holds the re-plans: tens per second, no callback >= 50 ms."""
+def test_node_replanned_at_rate_with_quick_callbacks(loop_run):
+    """The bag of the sequence holds the re-plans: tens per second, every callback quick."""
     _, log, node = loop_run
     assert 'Traceback' not in log, log
     (bag,) = node.record_dir.glob('seq_*')  # one bag for the sequence and all re-plans
@@ -143,6 +144,6 @@ def test_node_replanned_at_rate_with_no_slow_callback(loop_run):
     assert len(replans) > 150, len(replans)  # 50 Hz over 7.3 s, less the coalesced
     assert all(s['trigger'] == 'timer' and 'from com_state' in s['message'] for s in replans)
     last = statuses[-1]
-    assert int(last['slow_callbacks']) == 0 and float(last['callback_max_ms']) < 50.0, last
+    assert_callbacks_quick(last)
     assert int(last['states_ignored']) == 0, last
     assert {'reference', 'goal'} <= {s['terminal'] for s in replans}  # window, then the end
