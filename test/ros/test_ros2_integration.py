@@ -247,7 +247,12 @@ def test_plan_on_simulated_time_seen_with_the_cli(ros2cli, sim_launch):
     assert int(status['plan_stamp']) == stamp_ns  # the sequence's t = 0, simulated time
     path = world.path(stamp_ns)
     assert abs(stamp_to_ns(path.poses[1].header.stamp) - stamp_ns - 100_000_000) <= 1
-    echo = ros2cli.run_until(['topic', 'echo', '--once', f'/{NAMESPACE}/com_path'],
+    # Type and QoS given: echo subscribes at once, latched like the node's output, and gets
+    # the stored path when it matches (chosen from the publishers it found, a late discovery
+    # gave a volatile subscription that waited the call's 20 s out for a next path).
+    echo = ros2cli.run_until(['topic', 'echo', '--once', '--qos-durability', 'transient_local',
+                              '--qos-reliability', 'reliable', f'/{NAMESPACE}/com_path',
+                              'nav_msgs/msg/Path'],
                              lambda r: r.returncode == 0 and 'frame_id: world' in r.output,
                              alive=launch)
     sec = stamp_ns // 1_000_000_000
