@@ -16,8 +16,9 @@
 Time compute_giwc on 1- to 4-contact stances and compare with the planner's targets.
 
 Each row is one stance geometry; every repeat is a fresh :func:`compute_giwc` call (no
-cache), interleaved in rounds over all stances. Targets: double support < 5 ms median,
-4-contact < 50 ms median. Usage::
+cache), interleaved in rounds over all stances, with one BLAS thread as in the planning
+process (unless the environment sets the thread counts). Targets: double support < 5 ms
+median, 4-contact < 50 ms median. Usage::
 
     python benchmarks/bench_cones.py [--repeats N] [--out PATH]
 """
@@ -37,6 +38,8 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from giwc_planner.cones.giwc import compute_giwc, Giwc  # noqa: E402, I100
 from giwc_planner.exceptions import ConeError  # noqa: E402
 from giwc_planner.geometry.contact import make_surface  # noqa: E402
+from giwc_planner.runtime.process import child_environment  # noqa: E402
+from giwc_planner.runtime.service import DEFAULT_CHILD_ENV  # noqa: E402
 from giwc_planner.tools.benchmark import build_machine_header  # noqa: E402
 
 DEG = math.pi / 180.0
@@ -171,6 +174,7 @@ def build_header(repeats):
     return {
         **build_machine_header(),
         'repeats': repeats,
+        'blas_threads': {name: os.environ.get(name) for name in DEFAULT_CHILD_ENV},
         'targets_median_s': {str(k): v for k, v in TARGETS.items()},
     }
 
@@ -216,7 +220,8 @@ def main(argv=None):
         row['verdict'] = judge(row)
     print(f'{header["date"]}  {header["cpu"]}  python {header["python"]}  '
           f'numpy {header["numpy"]}  pycddlib {header["pycddlib"]}  '
-          f'repeats {header["repeats"]}')
+          f'repeats {header["repeats"]}  OPENBLAS_NUM_THREADS '
+          f'{header["blas_threads"]["OPENBLAS_NUM_THREADS"]}')
     print(format_table(results))
     misses = [name for name, row in results.items() if row['verdict'] == 'MISS']
     print(f'{len(misses)} target(s) missed' + (f': {", ".join(misses)}' if misses else ''))
@@ -228,4 +233,10 @@ def main(argv=None):
 
 
 if __name__ == '__main__':
+    # Time the cones as the planning process computes them, with its environment's one BLAS
+    # thread (multi-threaded OpenBLAS made every stance 1.5-1.7x slower on 2 cores). numpy
+    # reads the setting when it loads, hence the exec.
+    environment = child_environment(DEFAULT_CHILD_ENV)
+    if environment != dict(os.environ):
+        os.execve(sys.executable, [sys.executable, *sys.argv], environment)
     sys.exit(main())
