@@ -236,7 +236,8 @@ if __name__ == '__main__':
     # Time the cones as the planning process computes them, with its environment's one BLAS
     # thread (multi-threaded OpenBLAS made every stance 1.5-1.7x slower on 2 cores). numpy
     # reads the setting when it loads, hence the exec.
-    environment = child_environment(DEFAULT_CHILD_ENV)
-    if environment != dict(os.environ):
-        os.execve(sys.executable, [sys.executable, *sys.argv], environment)
+    # Interpreter options (-X, -m cProfile, ...) are kept: the exec runs sys.orig_argv.
+    if any(name not in os.environ for name in DEFAULT_CHILD_ENV):
+        os.execve(sys.executable, [sys.executable, *sys.orig_argv[1:]],
+                  child_environment(DEFAULT_CHILD_ENV))
     sys.exit(main())

@@ -66,21 +66,23 @@ DISCOVERY_TIMEOUT_S = 30.0
 #: Settle time after discovery, so the node's writers also matched us [s].
 SETTLE_S = 0.5
 
-#: Wall time no callback may take even on a loaded machine [ms]: waiting on a lock, a pipe
-#: or the disk shows as much; waiting for a CPU (other tests, other processes) does not.
-STALL_MS = 1000.0
+#: Wall time no executor callback may take even on a loaded machine [ms]: five times the
+#: worst seen beside two busy loops (53 ms, a dims callback of 9 ms of CPU), far less than a
+#: wait on the disk, a pipe or a lock held across a plan.
+STALL_MS = 250.0
 
 MESSAGE_TYPES = {name: message_class(topic.type_name) for name, topic in TOPICS.items()}
 
 
-def assert_callbacks_quick(values: Dict[str, str]):
+def assert_callbacks_quick(values: Dict[str, str]) -> None:
     """
     Assert the node's callbacks stayed quick, from a status's load counters.
 
-    The work of each callback (its thread's CPU time, ``callback_cpu_max_ms``) is below the
-    node's slow threshold, and none stalled (``callback_max_ms`` below :data:`STALL_MS`).
-    Wall time above the threshold (``slow_callbacks``) is what users see, but on a shared
-    machine it also counts the time a callback waited for a CPU, so it is not asserted.
+    The work of each executor callback since the node started (its thread's CPU time,
+    ``callback_cpu_max_ms``) is below the node's slow threshold, and none stalled
+    (``callback_max_ms`` below :data:`STALL_MS`). Wall time above the threshold
+    (``slow_callbacks``) is what users see, but on a shared machine it also counts the time
+    a callback waited for a CPU, so it is bounded by the stall limit only.
     """
     quick = {k: v for k, v in values.items() if k.startswith(('callback', 'slow'))}
     assert float(values['callback_cpu_max_ms']) < 1e3 * SLOW_CALLBACK_S, quick

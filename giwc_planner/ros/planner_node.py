@@ -136,7 +136,7 @@ class JobContext:
 
 
 def timed(name: str):
-    """Decorate a callback: measure its duration into the node's callback statistics."""
+    """Decorate a callback: its wall and thread CPU time go into the callback statistics."""
     def decorate(callback):
         @functools.wraps(callback)
         def wrapper(self, *args):
@@ -338,7 +338,7 @@ class PlannerNode(Node):
             values = {key: int(value) for key, value in self._counts.items()}
             executor = {k: v for k, v in self._callback_max_s.items()
                         if k not in DELIVERY_CALLBACKS}
-            slowest = max(executor, key=executor.get, default='')
+            slowest = max(executor, key=executor.__getitem__, default='')
             values['callback_max_ms'] = round(1e3 * executor.get(slowest, 0.0), 3)
             values['callback_slowest'] = slowest
             values['callback_cpu_max_ms'] = round(1e3 * max(

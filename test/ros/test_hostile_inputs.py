@@ -103,7 +103,7 @@ def test_huge_field_label_is_rejected_at_once(client):
     (status,) = [s for s in client.statuses[seen:] if s['event'] == 'rejected']
     assert time.monotonic() - begin < 2.0
     assert status['reason'] == 'message_too_large' and 'bytes' in status['message'], status
-    assert_callbacks_quick(planned_after(client))  # the rejection read only the header
+    assert_callbacks_quick(planned_after(client))  # no callback so far slow, this one included
 
 
 def test_huge_pose_array_is_rejected_before_deserializing(client, node):

@@ -272,6 +272,8 @@ def test_plan_on_simulated_time_seen_with_the_cli(ros2cli, sim_launch):
     # first step has passed unless the machine stalls that long: the reference then starts
     # from the measured state at t = 0 ('planned'; a step late, the node would re-plan from
     # the state propagated along the reference, 'replanned', as it did on a loaded CI run).
+    # The state, at rest and about 3.5 s older than t = 0, is fresh (timeout 5 s) and is taken
+    # as the state at t = 0.
     fresh = world.send('box', world.sim_ns() + 3_000_000_000)
     status = world.status(fresh, ('planned', 'replanned', 'failed'))
     assert status['event'] == 'planned', status
