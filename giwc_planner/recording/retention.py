@@ -184,8 +184,8 @@ def enforce_retention(root: str, max_bytes: int = DEFAULT_RECORD_MAX_BYTES,
     max_bags : int
         Bound of the number of our bags, default 1000; 0: unbounded.
     keep : Iterable[str]
-        Bag directories never to remove (the one being written); bags still open in this
-        process are kept too.
+        Bag directories never to remove (the one being written), read after the listing;
+        bags still open in this process are kept too.
 
     Returns
     -------
@@ -203,8 +203,10 @@ def enforce_retention(root: str, max_bytes: int = DEFAULT_RECORD_MAX_BYTES,
     check_count('max_bags', max_bags)
     if not max_bytes and not max_bags:
         return []
-    protected = {os.path.realpath(path) for path in list(keep) + open_bag_paths()}
     bags = list_bags(root)
+    # Protected bags are read after the listing: a bag created while it ran is either not
+    # listed or already registered as open (or in ``keep``, which may be lazy for that).
+    protected = {os.path.realpath(path) for path in list(keep) + open_bag_paths()}
     total = sum(bag.size_bytes for bag in bags)
     count = len(bags)
     removed = []

@@ -17,14 +17,23 @@ Continuous re-planning: one bag per contact sequence, split into files by size.
 
 :class:`SequenceRecorder` keeps one :class:`~giwc_planner.recording.recorder.BagRecorder`
 open for the sequence being re-planned. :meth:`SequenceRecorder.begin` opens the bag of a
-new sequence (finishing the previous one) and records its inputs once, in arrival order;
-every re-plan then adds its state (``com_state``), outputs and statuses with
-:meth:`SequenceRecorder.write`. When a file reaches ``split_bytes`` the bag goes on in
-``<bag>_<k+1>.mcap`` in the same directory, listed in ``metadata.yaml``'s
-``relative_file_paths`` and ``files``: rosbag2's own split layout, which ``ros2 bag`` and
-``rosbags`` read as one bag. Retention
+new sequence and records its inputs once, in arrival order; every re-plan then adds its
+state (``com_state``), outputs and statuses with :meth:`SequenceRecorder.write`. When a
+file reaches ``split_bytes`` the bag goes on in ``<bag>_<k+1>.mcap`` in the same
+directory, listed in ``metadata.yaml``'s ``relative_file_paths`` and ``files``: rosbag2's
+own split layout, which ``ros2 bag`` and ``rosbags`` read as one bag. Retention
 (:func:`~giwc_planner.recording.retention.enforce_retention`) runs at start-up, after each
 finished bag and after each split.
+
+Finishing a bag (summary, ``metadata.yaml``, two fsyncs) and the retention pass after it
+(which reads every bag directory: about 90 ms with 1000 bags) run on the recorder's
+*finisher* thread, so :meth:`SequenceRecorder.begin` returns once the new bag is open: the
+caller (the node's executor) never waits for them. :meth:`SequenceRecorder.end`,
+:meth:`SequenceRecorder.sync` and :meth:`SequenceRecorder.close` wait for every finish
+queued so far; a bag waiting to be finished is still registered as open, so the exit
+safety net (:mod:`~giwc_planner.recording.open_bags`) finishes it too, and retention never
+removes it. A finish that fails is raised by the next ``end``, ``sync`` or ``close``, or
+handed over by :meth:`SequenceRecorder.take_errors`, once.
 
 Bag directories are named ``<label>_<UTC %Y%m%dT%H%M%S>_<ns within the second, 9 digits>``
 in the recording directory (``_2``, ``_3``, ... appended when that name exists).
@@ -37,6 +46,7 @@ from typing import Hashable, Iterable, List, NamedTuple, Optional, Sequence, Tup
 
 from .bag_metadata import DEFAULT_QOS
 from .errors import RecordingError
+from .io_thread import Call, IoThread
 from .limits import RecordingLimits
 from .recorder import BagRecorder
 from .retention import enforce_retention
@@ -93,7 +103,8 @@ class SequenceRecorder:
     """
     Record a stream of sequences and their re-plans, one bag per sequence.
 
-    Thread safe; use as a context manager or call :meth:`close`.
+    Thread safe; use as a context manager or call :meth:`close`. Finished bags are closed
+    and retention applied on a thread of the recorder's own (see the module doc).
 
     Parameters
     ----------
@@ -122,6 +133,12 @@ class SequenceRecorder:
         self._key: Optional[Hashable] = None
         self._file_count = 0
         self._closed = False
+        #: The bag directory being created by :meth:`_open_bag` (kept by retention).
+        self._opening: Optional[str] = None
+        self._finisher = IoThread(f'finisher {os.path.basename(self._root)}')
+        self._pending: List[Call] = []
+        self._errors: List[str] = []
+        self._errors_lock = threading.Lock()
         try:
             os.makedirs(self._root, exist_ok=True)
         except OSError as error:
@@ -192,15 +209,21 @@ class SequenceRecorder:
                 raise RecordingError(f'sequence recorder of {self._root} is closed')
             if self._bag is not None and self._key == key:
                 return False
-            self.end()
-            bag = self._open_bag(label, now_ns)
-            self._bag, self._key, self._file_count = bag, key, bag.file_count
-            items = list(inputs)
-            for item in items:
-                bag.add_topic(item.topic, item.type_name, item.qos_profiles_yaml)
-            bag.write_batch([(item.topic, item.data, item.log_time_ns, item.publish_time_ns)
-                             for item in items])
-            self._after_write()
+            previous, self._bag, self._key = self._bag, None, None
+            try:
+                bag = self._open_bag(label, now_ns)
+                self._bag, self._key, self._file_count = bag, key, bag.file_count
+                items = list(inputs)
+                for item in items:
+                    bag.add_topic(item.topic, item.type_name, item.qos_profiles_yaml)
+                bag.write_batch([(item.topic, item.data, item.log_time_ns,
+                                  item.publish_time_ns) for item in items])
+                self._after_write()
+            finally:
+                # Queued once the new bag is written: the finisher thread's work (and its
+                # hold of the GIL) never delays the caller's.
+                if previous is not None:
+                    self._finish_later(previous)
             return True
 
     def write(self, topic: str, type_name: str, data: bytes, log_time_ns: int,
@@ -300,10 +323,12 @@ class SequenceRecorder:
                                              stamp_ns)
                 self._after_write()
                 return self._bag.path
-            with self._open_bag(label, None) as bag:
+            bag = self._open_bag(label, None)
+            try:
                 for topic, type_name, data, log_time_ns in items:
                     bag.write_rejected(topic, type_name, data, log_time_ns, reason, stamp_ns)
-            self._enforce_retention((bag.path,))
+            finally:
+                self._finish_later(bag)
             return bag.path
 
     def flush(self) -> None:
@@ -312,34 +337,71 @@ class SequenceRecorder:
             if self._bag is not None:
                 self._bag.flush()
 
-    def end(self) -> List[str]:
+    def end(self, wait: bool = True) -> List[str]:
         """
         Finish the current sequence's bag, then apply retention.
+
+        Parameters
+        ----------
+        wait : bool
+            Wait for the finish and for every one queued before it (default); False
+            only queues it (see :meth:`take_errors`).
 
         Returns
         -------
         list of str
-            The bag directories retention removed (never the one just finished).
+            With ``wait``, the bag directories retention removed after this bag (never
+            that bag itself); else an empty list.
 
         Raises
         ------
         RecordingError
-            The bag could not be finished (it is not retried).
+            With ``wait``: a bag could not be finished (it is not retried), or retention
+            could not list the directory.
 
         """
         with self._lock:
-            bag, self._bag, self._key = self._bag, None, None
-            if bag is None:
-                return []
-            bag.close()
-            return self._enforce_retention((bag.path,))
+            call = self._retire()
+        if not wait:
+            return []
+        self.sync()
+        return (call.result or []) if call is not None else []
+
+    def sync(self) -> None:
+        """
+        Wait until every bag retired so far is finished and retention has run after it.
+
+        Raises
+        ------
+        RecordingError
+            The first failure not yet raised or handed over by :meth:`take_errors`.
+
+        """
+        with self._lock:
+            pending, self._pending = self._pending, []
+        for call in pending:
+            call.wait()
+        errors = self.take_errors()
+        if errors:
+            raise RecordingError(errors[0] if len(errors) == 1 else
+                                 f'{errors[0]} (and {len(errors) - 1} more)')
+
+    def take_errors(self) -> List[str]:
+        """Return the failures of the finisher thread not yet handed over, and forget them."""
+        with self._errors_lock:
+            errors, self._errors = self._errors, []
+        return errors
 
     def close(self) -> List[str]:
-        """Finish the current bag (idempotent); return what retention removed."""
+        """Finish the current bag and every retired one (idempotent); return what retention did."""
         with self._lock:
-            removed = self.end()
+            call = self._retire()
             self._closed = True
-            return removed
+        try:
+            self.sync()
+        finally:
+            self._finisher.stop()
+        return (call.result or []) if call is not None else []
 
     def _current(self) -> BagRecorder:
         """Return the open bag, else raise RecordingError."""
@@ -350,18 +412,65 @@ class SequenceRecorder:
     def _open_bag(self, label: str, now_ns: Optional[int]) -> BagRecorder:
         """Create a bag directory in the recording directory."""
         limits = self._limits
-        return BagRecorder(new_bag_path(self._root, label, now_ns), self._storage_preset,
-                           max_message_bytes=limits.max_message_bytes,
-                           split_bytes=limits.split_bytes, excerpt_bytes=limits.excerpt_bytes)
+        path = new_bag_path(self._root, label, now_ns)
+        self._opening = path  # before the directory exists: retention keeps it
+        try:
+            return BagRecorder(path, self._storage_preset,
+                               max_message_bytes=limits.max_message_bytes,
+                               split_bytes=limits.split_bytes,
+                               excerpt_bytes=limits.excerpt_bytes)
+        finally:
+            self._opening = None  # registered as open by now (or not created)
+
+    def _retire(self) -> Optional[Call]:
+        """Detach the current bag and queue its finish (call with the lock held)."""
+        bag, self._bag, self._key = self._bag, None, None
+        return None if bag is None else self._finish_later(bag)
+
+    def _finish_later(self, bag: BagRecorder) -> Call:
+        """Queue ``bag``'s finish and the retention pass after it on the finisher thread."""
+        call = self._finisher.submit(self._finish, bag)
+        with self._lock:
+            self._pending.append(call)
+        return call
+
+    def _finish(self, bag: BagRecorder) -> List[str]:
+        """Finish ``bag``, then apply retention (on the finisher thread; never raises)."""
+        try:
+            if not bag.close():
+                self._report(f'bag {bag.path} was not finished in time')
+        except RecordingError as error:
+            self._report(str(error))
+        return self._retention_pass((bag.path,))
+
+    def _retention_pass(self, keep) -> List[str]:
+        """Apply retention keeping ``keep``, reporting a failure instead of raising it."""
+        try:
+            return self._enforce_retention(keep)
+        except RecordingError as error:
+            self._report(str(error))
+            return []
+
+    def _report(self, text: str) -> None:
+        """Keep a failure of the finisher thread for :meth:`sync` or :meth:`take_errors`."""
+        with self._errors_lock:
+            self._errors.append(text)
 
     def _after_write(self) -> None:
-        """Apply retention when the current bag went on in a new file."""
+        """Apply retention (on the finisher thread) when the current bag went on in a new file."""
         if self._bag is not None and self._bag.file_count != self._file_count:
             self._file_count = self._bag.file_count
-            self._enforce_retention((self._bag.path,))
+            self._pending.append(self._finisher.submit(self._retention_pass, ()))
+
+    def _kept(self, keep) -> Iterable[str]:
+        """Yield ``keep`` and the bag being opened, when retention asks (after listing)."""
+        yield from keep
+        opening = self._opening
+        if opening is not None:
+            yield opening
 
     def _enforce_retention(self, keep) -> List[str]:
         """Apply the retention bounds, keeping ``keep``; remember what was removed."""
         self.last_removed = enforce_retention(self._root, self._limits.max_bytes,
-                                              self._limits.max_bags, keep)
+                                              self._limits.max_bags, self._kept(keep))
         return self.last_removed

@@ -741,7 +741,9 @@ class PlannerNode(Node):
             with self._lock:
                 idle = self._outstanding == 0 and now - self._last_activity > BAG_IDLE_S
             if idle:
-                recording.end()
+                recording.end(wait=False)  # finished on the recorder's thread
+        if recording is not None:
+            recording.report_errors()  # of bags finished in the background since
         period = self._values['diagnostics_period']
         if period > 0.0 and now >= self._next_summary:
             self._next_summary = now + period

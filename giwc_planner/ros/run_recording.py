@@ -134,14 +134,19 @@ class RunRecording:
         """Push the open bag to disk."""
         self._guard(self._recorder.flush, None)
 
-    def end(self):
-        """Finish the open bag (retention then runs)."""
-        self._guard(self._recorder.end, None)
+    def end(self, wait: bool = True):
+        """Finish the open bag (retention then runs); ``wait=False`` only queues that."""
+        self._guard(lambda: self._recorder.end(wait), None)
 
     def close(self):
         """Finish the open bag and stop recording (idempotent)."""
         self.enabled = False
         self._guard(self._recorder.close, None)
+
+    def report_errors(self):
+        """Report the failures of bags finished in the background since the last call."""
+        for text in self._recorder.take_errors():
+            self._on_error(text)
 
     def _guard(self, action, failed):
         try:
@@ -152,3 +157,5 @@ class RunRecording:
         except OSError as error:
             self._on_error(f'{type(error).__name__}: {error}')
             return failed
+        finally:
+            self.report_errors()

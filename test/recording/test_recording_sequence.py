@@ -15,6 +15,9 @@
 """Tests of continuous re-planning recording (giwc_planner.recording.sequence_recorder)."""
 
 import os
+import shutil
+import threading
+import time
 
 from bag_test_helpers import (DIMS, dims_cdr, file_order, metadata_yaml, POSES, poses_cdr,
                               rosbags_read, STATUS, status_cdr, T0)
@@ -103,14 +106,20 @@ def test_long_sequence_splits_and_applies_retention(tmp_path):
         for key in range(3):
             recorder.begin(key, f'old{key}', inputs(key, T0 + key, T0 + key))
         recorder.begin(9, 'long', inputs(9, T0 + 10 * MS, T0 + 10 * MS))
+        recorder.sync()  # finishes and retention run on the recorder's thread
+        # The open bag counts toward the bound: the newest finished one stays beside it.
         assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == [
-            'long', 'old1', 'old2']
+            'long', 'old2']
+        with SequenceRecorder(str(tmp_path)) as other:  # another run adds a bag
+            other.begin(0, 'extra', inputs(0, T0, T0))
+        assert len(os.listdir(tmp_path)) == 3
         for k in range(40):
             recorder.write(STATUS[0], STATUS[1], status_cdr(str(k), 1000), T0 + (20 + k) * MS)
         bag = recorder.bag
         assert bag.file_count >= 3
-        assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == ['long', 'old2']
-    assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == ['long', 'old2']
+        recorder.sync()
+        assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == ['extra', 'long']
+    assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == ['extra', 'long']
     meta = metadata_yaml(bag.path)
     assert meta['relative_file_paths'] == [os.path.basename(p) for p in bag.mcap_paths]
     assert len(rosbags_read(bag.path)) == 42
@@ -152,3 +161,57 @@ def test_inputs_rejected_together_share_one_bag(tmp_path):
     excerpts = list(rosbags_read(path))
     assert [topic for topic, _, _, _ in excerpts] == [EXCERPT_TOPIC, EXCERPT_TOPIC]
     assert [stamp for _, _, stamp, _ in excerpts] == [T0, T0 + 5]
+
+
+def test_begin_returns_before_the_previous_bag_is_finished(tmp_path):
+    """A new sequence's bag opens at once; bags waiting to be finished survive retention."""
+    release = threading.Event()
+    with SequenceRecorder(str(tmp_path), RecordingLimits(max_bags=1)) as recorder:
+        recorder.begin(1, 'first', inputs(1, T0, T0))
+        first = recorder.bag
+        # Hold the first bag's file operations, as a slow disk would.
+        held = first._io.submit(release.wait)
+        try:
+            assert recorder.begin(2, 'second', inputs(2, T0 + MS, T0 + MS))
+            second = recorder.bag
+            assert recorder.begin(3, 'third', inputs(3, T0 + 2 * MS, T0 + 2 * MS))
+            replan(recorder, T0 + 3 * MS)
+            third = recorder.bag
+            # Neither retired bag is finished, and max_bags=1 removed neither.
+            assert not first.finished and not second.finished
+            assert sorted(os.listdir(tmp_path)) == sorted(
+                os.path.basename(bag.path) for bag in (first, second, third))
+        finally:
+            release.set()
+        held.wait(5.0)
+        recorder.sync()
+        assert first.finished and second.finished and not third.finished
+        assert sorted(os.listdir(tmp_path)) == sorted(
+            os.path.basename(bag.path) for bag in (second, third))
+    assert os.listdir(tmp_path) == [os.path.basename(third.path)]
+    assert [topic for topic, _, _, _ in rosbags_read(third.path)] == [POSES[0], DIMS[0],
+                                                                      STATUS[0]]
+    assert open_bag_paths() == []
+
+
+def test_a_failed_background_finish_is_reported_once(tmp_path):
+    """A bag whose directory vanished fails its finish: the next sync raises it, once."""
+    with SequenceRecorder(str(tmp_path)) as recorder:
+        recorder.begin(1, 'lost', inputs(1, T0, T0))
+        shutil.rmtree(recorder.bag.path)
+        assert recorder.begin(2, 'kept', inputs(2, T0 + MS, T0 + MS))  # not raised here
+        with pytest.raises(RecordingError, match='lost'):
+            recorder.sync()
+        recorder.sync()  # reported once
+        recorder.begin(3, 'lost_too', inputs(3, T0 + 2 * MS, T0 + 2 * MS))
+        shutil.rmtree(recorder.bag.path)
+        recorder.end(wait=False)
+        deadline = time.monotonic() + 5.0
+        errors = []
+        while not errors and time.monotonic() < deadline:
+            errors = recorder.take_errors()
+            time.sleep(0.01)
+        assert len(errors) == 1 and 'lost_too' in errors[0]
+        recorder.sync()
+        assert recorder.take_errors() == []
+    assert open_bag_paths() == []
