@@ -31,6 +31,7 @@ writes the bag.
 """
 
 from dataclasses import dataclass
+import functools
 import json
 import re
 from typing import Iterable, List, Mapping, Optional, Sequence
@@ -38,6 +39,10 @@ from typing import Iterable, List, Mapping, Optional, Sequence
 import yaml
 
 from ..exceptions import RecordingError
+
+#: Distinct offered-QoS texts whose canonical form is kept (a node sees a handful), and
+#: the longest one kept [characters]: parsing one takes about 0.5 ms.
+QOS_TEXT_CACHE, QOS_TEXT_CACHE_CHARS = 64, 4096
 
 #: ROS distribution stamped into the bag metadata.
 ROS_DISTRO = 'jazzy'
@@ -390,6 +395,13 @@ def normalize_qos_profiles_yaml(qos_profiles_yaml_text: str) -> str:
     if not isinstance(qos_profiles_yaml_text, str):
         raise RecordingError(f'offered_qos_profiles must be a YAML string, got '
                              f'{type(qos_profiles_yaml_text).__name__}')
+    if len(qos_profiles_yaml_text) > QOS_TEXT_CACHE_CHARS:
+        return _normalize_qos_text(qos_profiles_yaml_text)
+    return _normalize_cached(qos_profiles_yaml_text)
+
+
+def _normalize_qos_text(qos_profiles_yaml_text: str) -> str:
+    """Return :func:`normalize_qos_profiles_yaml` of a string."""
     if not qos_profiles_yaml_text.strip():
         return ''
     try:
@@ -399,6 +411,9 @@ def normalize_qos_profiles_yaml(qos_profiles_yaml_text: str) -> str:
     if not isinstance(profiles, list):
         raise RecordingError(f'offered_qos_profiles must be a YAML list, got {profiles!r}')
     return qos_profiles_yaml_from_endpoints(profiles)
+
+
+_normalize_cached = functools.lru_cache(maxsize=QOS_TEXT_CACHE)(_normalize_qos_text)
 
 
 def qos_profiles_yaml_from_endpoints(profiles: Iterable) -> str:
