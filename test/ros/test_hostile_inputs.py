@@ -285,6 +285,32 @@ def test_counters_make_a_flood_visible(client):
     assert_callbacks_quick(values)
 
 
+def test_a_full_recording_directory_does_not_stall_new_sequences(client, node):
+    """
+    With ``record_max_bags`` (1000) bags in ``record_dir``, new sequences stay quick.
+
+    Each new sequence finishes the previous bag and applies retention, which reads every bag
+    directory (80-90 ms of CPU for 1000). That runs on the recorder's finisher thread, not
+    in the callback, so the callbacks' CPU time stays small; and retention still runs: the
+    directory goes back to the bound.
+    """
+    old = time.time() - 3600.0  # older than the node's bags: retention removes them first
+    for k in range(1000):
+        bag = node.record_dir / f'earlier_run_{k:04d}'
+        bag.mkdir(parents=True)
+        data = bag / f'{bag.name}_0.mcap'
+        data.write_bytes(b'\x89MCAP0\r\n')
+        os.utime(data, (old + k, old + k))
+    for _ in range(3):
+        values = planned_after(client)
+    assert_callbacks_quick(values)
+    deadline = time.monotonic() + 10.0
+    while len(list(node.record_dir.iterdir())) > 1000 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert len(list(node.record_dir.iterdir())) <= 1000
+    assert (node.record_dir / 'earlier_run_0000').exists() is False
+
+
 def own_domain() -> int:
     """Return a domain id for a node of its own (not the module node's)."""
     module_domain = os.environ.get('ROS_DOMAIN_ID')
