@@ -32,7 +32,7 @@ from .limits import (DEFAULT_MAX_MESSAGE_BYTES, DEFAULT_RECORD_MAX_BAGS,
                      DEFAULT_RECORD_MAX_BYTES, DEFAULT_SPLIT_BYTES, RecordingLimits)
 from .open_bags import finish_open_bags, open_bag_paths
 from .recorder import BagRecorder
-from .retention import enforce_retention, list_bags
+from .retention import enforce_retention, list_bags, RetentionIndex
 from .sequence_recorder import InputMessage, new_bag_path, SequenceRecorder
 
 __all__ = [
@@ -60,5 +60,6 @@ __all__ = [
     'RecordingLimits',
     'RecordingWarning',
     'repair_bag',
+    'RetentionIndex',
     'SequenceRecorder',
 ]

@@ -15,15 +15,16 @@
 """
 Retention of a recording directory: remove the oldest bags past a size or count bound.
 
-The node calls :func:`enforce_retention` at start-up and after finishing each bag
-(:class:`~giwc_planner.recording.sequence_recorder.SequenceRecorder` does both, and also
-when its bag splits). Only **our bag directories** directly in the recording directory are
-counted and removed: a directory (not a symbolic link) holding nothing but regular files
-named ``metadata.yaml``, ``metadata.yaml.tmp`` or ``<directory name>_<k>.mcap``, with at
-least one such .mcap file or a ``metadata.yaml`` whose ``storage_identifier`` is ``mcap``.
-Any other file or directory, anywhere, is never touched, and a directory holding one is
-not ours. Age is the newest modification time of a bag's files; the oldest go first. A bag
-in ``keep`` or still open in this process
+The node applies retention at start-up, after finishing each bag and when its bag splits
+(:class:`~giwc_planner.recording.sequence_recorder.SequenceRecorder`, through a
+:class:`RetentionIndex`, which lists the directory only every :data:`RESCAN_EVERY` passes;
+:func:`enforce_retention` lists it on every call). Only **our bag directories** directly
+in the recording directory are counted and removed: a directory (not a symbolic link)
+holding nothing but regular files named ``metadata.yaml``, ``metadata.yaml.tmp`` or
+``<directory name>_<k>.mcap``, with at least one such .mcap file or a ``metadata.yaml``
+whose ``storage_identifier`` is ``mcap``. Any other file or directory, anywhere, is never
+touched, and a directory holding one is not ours. Age is the newest modification time of
+a bag's files; the oldest go first. A bag in ``keep`` or still open in this process
 (:func:`~giwc_planner.recording.open_bags.open_bag_paths`) is never removed, but it counts
 toward both bounds.
 """
@@ -31,7 +32,7 @@ toward both bounds.
 from dataclasses import dataclass
 import os
 import re
-from typing import Iterable, List, Optional
+from typing import Iterable, List, Optional, Tuple
 import warnings
 
 from .bag_metadata import METADATA_FILENAME, STORAGE_IDENTIFIER
@@ -43,6 +44,8 @@ _STORAGE_RE = re.compile(r'^[ ]*storage_identifier:[ ]*["\']?([^"\'\s]*)', re.MU
 _TEMPORARY = METADATA_FILENAME + '.tmp'
 #: Longest metadata.yaml read to find the storage identifier [bytes].
 _METADATA_READ_BYTES = 1 << 20
+#: Passes of a :class:`RetentionIndex` between two full listings of the directory.
+RESCAN_EVERY = 64
 
 
 @dataclass(frozen=True)
@@ -206,17 +209,120 @@ def enforce_retention(root: str, max_bytes: int = DEFAULT_RECORD_MAX_BYTES,
     bags = list_bags(root)
     # Protected bags are read after the listing: a bag created while it ran is either not
     # listed or already registered as open (or in ``keep``, which may be lazy for that).
-    protected = {os.path.realpath(path) for path in list(keep) + open_bag_paths()}
+    return _trim(bags, max_bytes, max_bags, _protected(keep))[0]
+
+
+def _protected(keep: Iterable[str]) -> set:
+    """Return the real paths of ``keep`` and of the bags open in this process."""
+    return {os.path.realpath(path) for path in list(keep) + open_bag_paths()}
+
+
+def _trim(bags: List[BagDirectory], max_bytes: int, max_bags: int,
+          protected: set) -> Tuple[List[str], List[BagDirectory]]:
+    """
+    Remove the oldest of ``bags`` (oldest first) that are not protected until both bounds hold.
+
+    Returns
+    -------
+    tuple
+        The removed bag directories, oldest first, and the bags left (those that could not
+        be removed included; those found gone are dropped and not counted), in order.
+
+    """
     total = sum(bag.size_bytes for bag in bags)
     count = len(bags)
-    removed = []
+    removed, left = [], []
     for bag in bags:
-        if not ((max_bytes and total > max_bytes) or (max_bags and count > max_bags)):
-            break
-        if os.path.realpath(bag.path) in protected:
-            continue
-        if _remove_bag(bag.path):
+        over = (max_bytes and total > max_bytes) or (max_bags and count > max_bags)
+        if not over or os.path.realpath(bag.path) in protected:
+            left.append(bag)
+        elif _remove_bag(bag.path):
             removed.append(bag.path)
             total -= bag.size_bytes
             count -= 1
-    return removed
+        elif os.path.isdir(bag.path):
+            left.append(bag)
+        else:  # gone already (an index entry someone else removed): it does not count
+            total -= bag.size_bytes
+            count -= 1
+    return removed, left
+
+
+class RetentionIndex:
+    """
+    The retention of one recording directory, without reading every bag on every pass.
+
+    The first pass, and every ``rescan_every``-th after it, lists the directory like
+    :func:`enforce_retention` (about 90 ms for 1000 bags). The passes in between start from
+    the bags left by the previous pass and read only the bags finished since (given by the
+    caller), those open in this process and those that were open at the previous pass. Bags
+    that another program adds to the directory or removes from it are seen at the next full
+    pass. Not thread safe: one thread at a time.
+
+    Parameters
+    ----------
+    root : str
+        Recording directory.
+    max_bytes, max_bags : int
+        The bounds, as for :func:`enforce_retention`.
+    rescan_every : int
+        Passes between two full listings, at least 1 (1: every pass lists).
+
+    Raises
+    ------
+    RecordingError
+        A bound is not an integer >= 0, or ``rescan_every`` is not a positive integer.
+
+    """
+
+    def __init__(self, root: str, max_bytes: int = DEFAULT_RECORD_MAX_BYTES,
+                 max_bags: int = DEFAULT_RECORD_MAX_BAGS, rescan_every: int = RESCAN_EVERY):
+        self._root = os.path.abspath(os.fspath(root))
+        self._max_bytes = check_count('max_bytes', max_bytes)
+        self._max_bags = check_count('max_bags', max_bags)
+        if isinstance(rescan_every, bool) or not isinstance(rescan_every, int) \
+                or rescan_every < 1:
+            raise RecordingError(f'rescan_every must be a positive integer, got '
+                                 f'{rescan_every!r}')
+        self._rescan_every = rescan_every
+        self._passes = 0
+        self._bags: Optional[List[BagDirectory]] = None
+        self._watched: List[str] = []
+
+    def enforce(self, keep: Iterable[str] = (), finished: Iterable[str] = ()) -> List[str]:
+        """
+        Apply the bounds; return the removed bag directories, oldest first.
+
+        Parameters
+        ----------
+        keep : Iterable[str]
+            Bag directories never to remove, read after the bags are gathered (see
+            :func:`enforce_retention`).
+        finished : Iterable[str]
+            Bag directories of ``root`` finished since the previous pass.
+
+        Raises
+        ------
+        RecordingError
+            ``root`` is not a readable directory (on a full pass).
+
+        """
+        if not self._max_bytes and not self._max_bags:
+            return []
+        mine = [os.path.abspath(path) for path in open_bag_paths()]
+        mine = [path for path in mine if os.path.dirname(path) == self._root]
+        if self._bags is None or self._passes % self._rescan_every == 0:
+            bags = list_bags(self._root)
+        else:
+            known = {bag.path: bag for bag in self._bags}
+            for path in {os.path.abspath(p) for p in finished} | set(mine) | set(self._watched):
+                bag = inspect_bag_directory(path)
+                if bag is None:
+                    known.pop(path, None)
+                else:
+                    known[bag.path] = bag
+            bags = sorted(known.values(), key=lambda bag: (bag.mtime_ns, bag.path))
+        self._passes += 1
+        self._watched = mine
+        removed, self._bags = _trim(bags, self._max_bytes, self._max_bags, _protected(keep))
+        return removed

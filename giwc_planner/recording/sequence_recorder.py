@@ -22,11 +22,11 @@ state (``com_state``), outputs and statuses with :meth:`SequenceRecorder.write`.
 file reaches ``split_bytes`` the bag goes on in ``<bag>_<k+1>.mcap`` in the same
 directory, listed in ``metadata.yaml``'s ``relative_file_paths`` and ``files``: rosbag2's
 own split layout, which ``ros2 bag`` and ``rosbags`` read as one bag. Retention
-(:func:`~giwc_planner.recording.retention.enforce_retention`) runs at start-up, after each
-finished bag and after each split.
+runs at start-up, after each finished bag and after each split.
 
 Finishing a bag (summary, ``metadata.yaml``, two fsyncs) and the retention pass after it
-(which reads every bag directory: about 90 ms with 1000 bags) run on the recorder's
+(:class:`~giwc_planner.recording.retention.RetentionIndex`: it reads every bag directory,
+about 90 ms with 1000 bags, at start-up and every 64 passes) run on the recorder's
 *finisher* thread, so :meth:`SequenceRecorder.begin` returns once the new bag is open: the
 caller (the node's executor) never waits for them. :meth:`SequenceRecorder.end`,
 :meth:`SequenceRecorder.sync` and :meth:`SequenceRecorder.close` wait for every finish
@@ -49,7 +49,7 @@ from .errors import RecordingError
 from .io_thread import Call, IoThread
 from .limits import RecordingLimits
 from .recorder import BagRecorder
-from .retention import enforce_retention
+from .retention import RetentionIndex
 
 
 class InputMessage(NamedTuple):
@@ -146,6 +146,8 @@ class SequenceRecorder:
                                  f'{error}') from error
         #: Bag directories removed by the latest retention pass (start-up, end, split).
         self.last_removed: List[str] = []
+        self._retention = RetentionIndex(self._root, self._limits.max_bytes,
+                                         self._limits.max_bags)
         self._enforce_retention(())
 
     @property
@@ -441,12 +443,12 @@ class SequenceRecorder:
                 self._report(f'bag {bag.path} was not finished in time')
         except RecordingError as error:
             self._report(str(error))
-        return self._retention_pass((bag.path,))
+        return self._retention_pass((bag.path,), (bag.path,))
 
-    def _retention_pass(self, keep) -> List[str]:
+    def _retention_pass(self, keep, finished=()) -> List[str]:
         """Apply retention keeping ``keep``, reporting a failure instead of raising it."""
         try:
-            return self._enforce_retention(keep)
+            return self._enforce_retention(keep, finished)
         except RecordingError as error:
             self._report(str(error))
             return []
@@ -469,8 +471,7 @@ class SequenceRecorder:
         if opening is not None:
             yield opening
 
-    def _enforce_retention(self, keep) -> List[str]:
+    def _enforce_retention(self, keep, finished=()) -> List[str]:
         """Apply the retention bounds, keeping ``keep``; remember what was removed."""
-        self.last_removed = enforce_retention(self._root, self._limits.max_bytes,
-                                              self._limits.max_bags, self._kept(keep))
+        self.last_removed = self._retention.enforce(self._kept(keep), finished)
         return self.last_removed

@@ -148,3 +148,41 @@ def test_limits_defaults_and_parameters():
                 {'record_excerpt_bytes': 5000}, {'record_max_bytes': 1.5}):
         with pytest.raises(RecordingError):
             limits.RecordingLimits.from_parameters(bad)
+
+
+def test_index_passes_read_only_new_bags_and_rescan_for_the_rest(tmp_path):
+    """Between full listings the index sees the bags it is told of; others at the next one."""
+    for i, name in enumerate(['a', 'b', 'c']):
+        make_bag(tmp_path, name, age_s=100 - i)
+    index = retention.RetentionIndex(str(tmp_path), max_bytes=0, max_bags=3, rescan_every=3)
+    assert index.enforce() == []                       # pass 1: full listing, 3 bags
+    make_bag(tmp_path, 'd', age_s=50)
+    assert names(index.enforce(finished=[str(tmp_path / 'd')])) == ['a']   # pass 2
+    make_bag(tmp_path, 'x', age_s=40)                   # another program's bag: not told
+    open_bag = make_bag(tmp_path, 'e', age_s=0, close=False)  # open in this process: seen
+    assert names(index.enforce(keep=[str(tmp_path / 'e')])) == ['b']      # pass 3
+    assert sorted(os.listdir(tmp_path)) == ['c', 'd', 'e', 'x']
+    open_bag.close()
+    set_age(tmp_path / 'e', 0)
+    # Pass 4 lists the directory again: x counts now, and the oldest goes.
+    assert names(index.enforce()) == ['c']
+    assert sorted(os.listdir(tmp_path)) == ['d', 'e', 'x']
+
+
+def test_index_forgets_bags_removed_by_others(tmp_path):
+    """A bag gone from the directory is dropped from the index, never counted or removed."""
+    for i, name in enumerate(['a', 'b', 'c']):
+        make_bag(tmp_path, name, age_s=100 - i)
+    index = retention.RetentionIndex(str(tmp_path), max_bytes=0, max_bags=3, rescan_every=8)
+    assert index.enforce() == []
+    for name in os.listdir(tmp_path / 'a'):
+        os.unlink(tmp_path / 'a' / name)
+    os.rmdir(tmp_path / 'a')
+    make_bag(tmp_path, 'd', age_s=10)
+    # a is in the index but gone: it is dropped and not counted, so b, c and d fit.
+    assert index.enforce(finished=[str(tmp_path / 'd')]) == []
+    make_bag(tmp_path, 'e', age_s=5)
+    assert names(index.enforce(finished=[str(tmp_path / 'e')])) == ['b']
+    assert sorted(os.listdir(tmp_path)) == ['c', 'd', 'e']
+    with pytest.raises(RecordingError, match='rescan_every'):
+        retention.RetentionIndex(str(tmp_path), rescan_every=0)

@@ -101,7 +101,7 @@ def test_input_qos_given_per_channel(tmp_path):
 
 def test_long_sequence_splits_and_applies_retention(tmp_path):
     """A sequence past split_bytes goes on in new files of one bag; a split trims old bags."""
-    limits = RecordingLimits(split_bytes=16 * 1024, max_bags=2)
+    limits = RecordingLimits(split_bytes=16 * 1024, max_bags=2, max_bytes=32 * 1024)
     with SequenceRecorder(str(tmp_path), limits) as recorder:
         for key in range(3):
             recorder.begin(key, f'old{key}', inputs(key, T0 + key, T0 + key))
@@ -110,16 +110,14 @@ def test_long_sequence_splits_and_applies_retention(tmp_path):
         # The open bag counts toward the bound: the newest finished one stays beside it.
         assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == [
             'long', 'old2']
-        with SequenceRecorder(str(tmp_path)) as other:  # another run adds a bag
-            other.begin(0, 'extra', inputs(0, T0, T0))
-        assert len(os.listdir(tmp_path)) == 3
         for k in range(40):
             recorder.write(STATUS[0], STATUS[1], status_cdr(str(k), 1000), T0 + (20 + k) * MS)
         bag = recorder.bag
         assert bag.file_count >= 3
         recorder.sync()
-        assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == ['extra', 'long']
-    assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == ['extra', 'long']
+        # Past 32 KiB in all, a split's retention pass removed old2; the open bag stays.
+        assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == ['long']
+    assert sorted(name.split('_')[0] for name in os.listdir(tmp_path)) == ['long']
     meta = metadata_yaml(bag.path)
     assert meta['relative_file_paths'] == [os.path.basename(p) for p in bag.mcap_paths]
     assert len(rosbags_read(bag.path)) == 42
