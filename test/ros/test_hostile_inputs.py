@@ -285,32 +285,6 @@ def test_counters_make_a_flood_visible(client):
     assert_callbacks_quick(values)
 
 
-def test_a_full_recording_directory_does_not_stall_new_sequences(client, node):
-    """
-    With ``record_max_bags`` (1000) bags in ``record_dir``, new sequences stay quick.
-
-    Each new sequence finishes the previous bag and applies retention, which reads every bag
-    directory (80-90 ms of CPU for 1000). That runs on the recorder's finisher thread, not
-    in the callback, so the callbacks' CPU time stays small; and retention still runs: the
-    directory goes back to the bound.
-    """
-    old = time.time() - 3600.0  # older than the node's bags: retention removes them first
-    for k in range(1000):
-        bag = node.record_dir / f'earlier_run_{k:04d}'
-        bag.mkdir(parents=True)
-        data = bag / f'{bag.name}_0.mcap'
-        data.write_bytes(b'\x89MCAP0\r\n')
-        os.utime(data, (old + k, old + k))
-    for _ in range(3):
-        values = planned_after(client)
-    assert_callbacks_quick(values)
-    deadline = time.monotonic() + 10.0
-    while len(list(node.record_dir.iterdir())) > 1000 and time.monotonic() < deadline:
-        time.sleep(0.05)
-    assert len(list(node.record_dir.iterdir())) <= 1000
-    assert (node.record_dir / 'earlier_run_0000').exists() is False
-
-
 def own_domain() -> int:
     """Return a domain id for a node of its own (not the module node's)."""
     module_domain = os.environ.get('ROS_DOMAIN_ID')
@@ -367,6 +341,43 @@ def test_signals_exit_zero(tmp_path, signum, ignore_sigint):
     if ignore_sigint and code is None:
         pytest.fail('SIGINT inherited as ignored: the node did not stop')
     assert code == 0, log + process.stdout.read()
+
+
+#: The start of an earlier run's metadata.yaml (retention reads its storage identifier).
+EARLIER_METADATA = (b'rosbag2_bagfile_information:\n  version: 9\n  storage_identifier: mcap\n'
+                    b'  duration:\n    nanoseconds: 0\n' + b'  # ...\n' * 60)
+
+
+def test_a_full_recording_directory_does_not_stall_new_sequences(tmp_path):
+    """
+    With ``record_max_bags`` (1000) bags in ``record_dir``, new sequences stay quick.
+
+    Each new sequence finishes the previous bag and applies retention. Listing the 1000 bag
+    directories takes 80-90 ms of CPU; the node lists them at start-up and then keeps an
+    index, on the recorder's finisher thread, not in the callback. So the callbacks' CPU time
+    stays small, and retention still holds the bound: the oldest bags go.
+    """
+    record_dir = tmp_path / 'recordings'
+    old = time.time() - 3600.0  # older than the node's bags
+    for k in range(1000):
+        bag = record_dir / f'earlier_run_{k:04d}'
+        bag.mkdir(parents=True)
+        for name, content in ((f'{bag.name}_0.mcap', b'\x89MCAP0\r\n' + bytes(4096)),
+                              ('metadata.yaml', EARLIER_METADATA)):
+            (bag / name).write_bytes(content)
+            os.utime(bag / name, (old + k, old + k))
+    domain_id = own_domain()
+    with NodeProcess(tmp_path, domain_id) as process:
+        with connected_client(process, domain_id, 'giwc_test_full_dir') as client:
+            for _ in range(3):
+                values = planned_after(client)
+            assert_callbacks_quick(values)
+            process.send_signal(signal.SIGINT)
+            assert process.wait(20.0) == 0, process.log_text()
+    names = sorted(path.name for path in record_dir.iterdir())
+    assert len(names) == 1000
+    assert names[:2] == ['earlier_run_0003', 'earlier_run_0004']  # the three oldest went
+    assert sum(name.startswith('seq_') for name in names) == 3
 
 
 def test_rejected_input_then_sigint_leaves_a_finished_bounded_bag(tmp_path):
