@@ -29,7 +29,10 @@ two input halves) after one re-plan's path was written to the previous bag:
   retention pass, as every switch did before the finisher thread.
 
 Wall and thread CPU time of the calling thread, median and 90th percentile; the ratio is
-waited over background, from the same run.
+waited over background, from the same run. A second table times one retention pass (the
+finisher thread's share of a switch, CPU): listing the whole directory, as
+:func:`enforce_retention` does, against a :class:`RetentionIndex` pass between two of its
+full listings (one new bag read).
 """
 
 import argparse
@@ -43,7 +46,9 @@ import time
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from giwc_planner.recording import InputMessage, SequenceRecorder  # noqa: E402
+from giwc_planner.recording import (InputMessage, new_bag_path,  # noqa: E402
+                                    RetentionIndex, SequenceRecorder)
+from giwc_planner.recording.recorder import BagRecorder  # noqa: E402
 from giwc_planner.tools.benchmark import build_machine_header  # noqa: E402
 
 #: Bags already in the recording directory, per row.
@@ -84,6 +89,21 @@ def _time_switches(root: str, switches: int, waited: bool):
     return walls, cpus
 
 
+def _time_retention(root: str, passes: int, rescan_every: int):
+    """Return CPU times [s] of retention passes, each after one more finished bag."""
+    index = RetentionIndex(root, max_bytes=0, max_bags=1 << 20, rescan_every=rescan_every)
+    index.enforce()
+    cpus = []
+    for key in range(passes):
+        with BagRecorder(new_bag_path(root, f'pass{key}')) as bag:
+            bag.add_topic('/com_path', 'nav_msgs/msg/Path')
+            bag.write('/com_path', os.urandom(PATH_BYTES), key)
+        cpu = time.thread_time()
+        index.enforce(finished=[bag.path])
+        cpus.append(time.thread_time() - cpu)
+    return cpus
+
+
 def _summary(values):
     """Return median and 90th percentile [ms]."""
     ordered = sorted(values)
@@ -115,6 +135,10 @@ def main() -> int:
                 row[mode] = {'wall': _summary(walls), 'cpu': _summary(cpus)}
             row['ratio_wall_median'] = (row['waited']['wall']['median_ms']
                                         / row['background']['wall']['median_ms'])
+            passes = max(1, args.switches // 4)
+            row['retention_cpu'] = {
+                'full_listing': _summary(_time_retention(root, passes, 1)),
+                'index': _summary(_time_retention(root, passes, 1 << 30))}
             rows.append(row)
     print(f'{"bags":>5} {"mode":>10} {"wall med":>9} {"wall p90":>9} {"cpu med":>8} '
           f'{"cpu p90":>8}   (ms)')
@@ -125,6 +149,11 @@ def main() -> int:
                   f'{cpu["median_ms"]:8.2f} {cpu["p90_ms"]:8.2f}')
         print(f'{"":5} {"ratio":>10} {row["ratio_wall_median"]:9.1f}x (waited / background, '
               'wall median)')
+    print(f'\n{"bags":>5} {"retention pass":>15} {"cpu med":>8} {"cpu p90":>8}   (ms)')
+    for row in rows:
+        for mode, label in (('full_listing', 'full listing'), ('index', 'index')):
+            cpu = row['retention_cpu'][mode]
+            print(f'{row["bags"]:5d} {label:>15} {cpu["median_ms"]:8.2f} {cpu["p90_ms"]:8.2f}')
     report = {'header': {**build_machine_header(), 'switches': args.switches},
               'rows': rows}
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
