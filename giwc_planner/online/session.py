@@ -33,7 +33,9 @@ new sequence, no state        the reference: the whole sequence from its own sta
                               (``'reference'``)
 new sequence, state measured, the reference from the measured state at ``t = 0``
 ``now + lead - stamp < dt``   (``'reference'``): the sequence is current, its first step
-                              has not passed
+                              has not passed; the state is moved from its time to
+                              ``t = 0`` at its velocity (``p + (stamp - now) v``: a state
+                              measured before the sequence's start is carried forward)
 new sequence, state measured  the reference from the sequence's start, then a re-plan from
 later                         the measured state (``'replan'``, ``accepted`` True)
 same sequence, state          a re-plan from the measured state (``'replan'``)
@@ -54,6 +56,7 @@ import numpy as np
 
 from .replanner import OnlinePlanner
 from .requests import PlanReply, PlanRequest
+from .timing import propagate_state
 from ..exceptions import ContactError
 from ..geometry.schedule import TIME_TOLERANCE
 from ..settings import DEFAULTS, PlannerSettings
@@ -99,9 +102,13 @@ class OnlineSession:
             start_here = measured and request.now_s is not None and (
                 request.now_s + request.lead_s - request.stamp_s
                 < online.settings.dt - TIME_TOLERANCE)
-            plan = online.accept(request.sequence, request.stamp_s,
-                                 request.position if start_here else None,
-                                 request.velocity if start_here else None)
+            position = velocity = None
+            if start_here:  # the measured state moved to t = 0 at its velocity
+                position, velocity = propagate_state(
+                    np.asarray(request.position, dtype=float),
+                    np.asarray(request.velocity, dtype=float), np.zeros(3),
+                    request.stamp_s - request.now_s)
+            plan = online.accept(request.sequence, request.stamp_s, position, velocity)
             self._key = request.key
             reference_time = time.perf_counter() - begin
             accepted = True

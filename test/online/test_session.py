@@ -58,6 +58,18 @@ def test_new_sequence_with_a_current_state_starts_from_it(session):
     np.testing.assert_allclose(reply.plan.positions[0], start)
 
 
+def test_new_sequence_starts_from_the_state_moved_to_its_start(session):
+    """A moving state measured before t = 0 (or just after it) is carried to t = 0."""
+    start = np.array(SEQUENCE.start)
+    velocity = np.array([0.3, -0.1, 0.0])
+    for key, measured_at in (('e', STAMP - 0.25), ('f', STAMP + 0.004)):
+        reply = session.run(PlanRequest(key, SEQUENCE, STAMP, measured_at, start, velocity))
+        assert (reply.kind, reply.accepted) == ('reference', True)
+        np.testing.assert_allclose(reply.plan.positions[0],
+                                   start + (STAMP - measured_at) * velocity, atol=1e-9)
+        np.testing.assert_allclose(reply.plan.velocities[0], velocity, atol=1e-9)
+
+
 def test_new_sequence_with_a_later_state_accepts_then_replans(session):
     reply = session.run(PlanRequest('c', SEQUENCE, STAMP, STAMP + 0.55,
                                     np.array(SEQUENCE.start), np.zeros(3)))
