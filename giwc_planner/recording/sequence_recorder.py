@@ -46,10 +46,15 @@ from typing import Hashable, Iterable, List, NamedTuple, Optional, Sequence, Tup
 
 from .bag_metadata import DEFAULT_QOS
 from .errors import RecordingError
-from .io_thread import Call, IoThread
+from .io_thread import Call, IoThread, IoThreadStopped
 from .limits import RecordingLimits
 from .recorder import BagRecorder
 from .retention import RetentionIndex
+
+
+#: Finisher calls (a bag's finish, a retention pass) that may wait at once before a new one
+#: waits for the oldest, and that wait's bound [s].
+MAX_PENDING, PENDING_WAIT_S = 4, 10.0
 
 
 class InputMessage(NamedTuple):
@@ -431,7 +436,26 @@ class SequenceRecorder:
 
     def _finish_later(self, bag: BagRecorder) -> Call:
         """Queue ``bag``'s finish and the retention pass after it on the finisher thread."""
-        call = self._finisher.submit(self._finish, bag)
+        return self._queue(self._finish, bag)
+
+    def _queue(self, function, *args) -> Call:
+        """
+        Queue ``function(*args)`` on the finisher thread and return its call.
+
+        Calls that ran are forgotten here (their failures are kept by :meth:`_report`).
+        With :data:`MAX_PENDING` calls still waiting, the caller first waits for the
+        oldest (at most :data:`PENDING_WAIT_S`): a flood of new bags is slowed down to the
+        disk's pace instead of piling up open bags, each with its file and thread.
+        """
+        with self._lock:
+            self._pending = [call for call in self._pending if not call.done]
+            oldest = self._pending[0] if len(self._pending) >= MAX_PENDING else None
+        if oldest is not None:
+            try:
+                oldest.wait(PENDING_WAIT_S)
+            except (TimeoutError, IoThreadStopped):
+                pass  # a stuck disk: queue anyway, the exit safety net has the bags
+        call = self._finisher.submit(function, *args)
         with self._lock:
             self._pending.append(call)
         return call
@@ -462,7 +486,7 @@ class SequenceRecorder:
         """Apply retention (on the finisher thread) when the current bag went on in a new file."""
         if self._bag is not None and self._bag.file_count != self._file_count:
             self._file_count = self._bag.file_count
-            self._pending.append(self._finisher.submit(self._retention_pass, ()))
+            self._queue(self._retention_pass, ())
 
     def _kept(self, keep) -> Iterable[str]:
         """Yield ``keep`` and the bag being opened, when retention asks (after listing)."""

@@ -24,6 +24,7 @@ from bag_test_helpers import (DIMS, dims_cdr, file_order, metadata_yaml, POSES, 
 from giwc_planner.recording import (EXCERPT_TOPIC, InputMessage, LATCHED_QOS,
                                     open_bag_paths, RecordingError, RecordingLimits,
                                     SequenceRecorder)
+from giwc_planner.recording.sequence_recorder import MAX_PENDING
 import pytest
 from rosbags.rosbag2 import Reader
 
@@ -213,3 +214,34 @@ def test_a_failed_background_finish_is_reported_once(tmp_path):
         recorder.sync()
         assert recorder.take_errors() == []
     assert open_bag_paths() == []
+
+
+def test_a_flood_of_new_bags_waits_instead_of_piling_up(tmp_path):
+    """While finishing is held up, at most MAX_PENDING retired bags wait; begin then waits."""
+    release = threading.Event()
+    with SequenceRecorder(str(tmp_path)) as recorder:
+        recorder.begin(0, 'held', inputs(0, T0, T0))
+        held = recorder.bag._io.submit(release.wait)  # the first finish cannot complete
+        timer = threading.Timer(0.5, release.set)
+        timer.start()
+        try:
+            begin = time.monotonic()
+            open_counts, waits = [], []
+            for key in range(1, MAX_PENDING + 3):
+                start = time.monotonic()
+                recorder.begin(key, f'seq{key}', inputs(key, T0 + key, T0 + key))
+                waits.append(time.monotonic() - start)
+                open_counts.append(len(open_bag_paths()))
+        finally:
+            timer.cancel()
+            release.set()
+        held.wait(5.0)
+        # The first MAX_PENDING switches return at once; the next one waited for the held
+        # finish (about 0.5 s), so no more than MAX_PENDING retired bags were ever open.
+        assert max(waits[:MAX_PENDING]) < 0.4, waits
+        assert max(waits[MAX_PENDING:]) >= 0.3 and time.monotonic() - begin >= 0.45, waits
+        assert max(open_counts) <= MAX_PENDING + 1, open_counts
+        recorder.sync()
+        assert open_bag_paths() == [recorder.bag.path]
+    assert open_bag_paths() == []
+    assert len(os.listdir(tmp_path)) == MAX_PENDING + 3
