@@ -637,13 +637,15 @@ class BagRecorder:
         if self._finished:
             return
         self._finished = self._close_requested = True
-        unregister(self)
         try:
             self._write_metadata_file(self._finish_file())
         except RecordingError as error:
             self._finish_error = error
             raise
         finally:
+            # Registered until the files are done: the exit safety net waits for a finish
+            # running on this thread (one queued by a SequenceRecorder in the background).
+            unregister(self)
             self._io.stop()
 
     def _closed_error(self) -> RecordingError:

@@ -57,6 +57,19 @@ from .retention import RetentionIndex
 MAX_PENDING, PENDING_WAIT_S = 4, 10.0
 
 
+def _wait_or_run(call: Call) -> None:
+    """Wait for a finisher call; run it here if the finisher stopped before running it."""
+    try:
+        call.wait()
+    except IoThreadStopped:  # queued as close() stopped the finisher (a signal handler's)
+        call.function(*call.args)
+
+
+def _ran(call: Call) -> bool:
+    """Return whether a finisher call ran (not cancelled by a stopped finisher)."""
+    return call.done and not isinstance(call.error, IoThreadStopped)
+
+
 class InputMessage(NamedTuple):
     """An input message of a sequence, as received."""
 
@@ -140,7 +153,6 @@ class SequenceRecorder:
         self._closed = False
         #: The bag directory being created by :meth:`_open_bag` (kept by retention).
         self._opening: Optional[str] = None
-        self._finisher = IoThread(f'finisher {os.path.basename(self._root)}')
         self._pending: List[Call] = []
         self._errors: List[str] = []
         self._errors_lock = threading.Lock()
@@ -154,6 +166,7 @@ class SequenceRecorder:
         self._retention = RetentionIndex(self._root, self._limits.max_bytes,
                                          self._limits.max_bags)
         self._enforce_retention(())
+        self._finisher = IoThread(f'finisher {os.path.basename(self._root)}')  # last: no leak
 
     @property
     def root(self) -> str:
@@ -381,17 +394,22 @@ class SequenceRecorder:
         Raises
         ------
         RecordingError
-            The first failure not yet raised or handed over by :meth:`take_errors`.
+            The oldest failure not yet raised or handed over by :meth:`take_errors`
+            (the others stay for them).
 
         """
         with self._lock:
-            pending, self._pending = self._pending, []
+            pending = list(self._pending)  # another thread's sync waits for them too
         for call in pending:
-            call.wait()
-        errors = self.take_errors()
-        if errors:
-            raise RecordingError(errors[0] if len(errors) == 1 else
-                                 f'{errors[0]} (and {len(errors) - 1} more)')
+            _wait_or_run(call)
+        waited = {id(call) for call in pending}
+        with self._lock:
+            self._pending = [call for call in self._pending
+                             if id(call) not in waited and not _ran(call)]
+        with self._errors_lock:
+            error = self._errors.pop(0) if self._errors else None
+        if error is not None:  # the others stay for take_errors() or the next sync()
+            raise RecordingError(error)
 
     def take_errors(self) -> List[str]:
         """Return the failures of the finisher thread not yet handed over, and forget them."""
@@ -400,7 +418,20 @@ class SequenceRecorder:
         return errors
 
     def close(self) -> List[str]:
-        """Finish the current bag and every retired one (idempotent); return what retention did."""
+        """
+        Finish the current bag and every retired one (idempotent).
+
+        Returns
+        -------
+        list of str
+            What the retention pass after the current bag removed.
+
+        Raises
+        ------
+        RecordingError
+            As :meth:`sync`.
+
+        """
         with self._lock:
             call = self._retire()
             self._closed = True
@@ -444,17 +475,23 @@ class SequenceRecorder:
 
         Calls that ran are forgotten here (their failures are kept by :meth:`_report`).
         With :data:`MAX_PENDING` calls still waiting, the caller first waits for the
-        oldest (at most :data:`PENDING_WAIT_S`): a flood of new bags is slowed down to the
-        disk's pace instead of piling up open bags, each with its file and thread.
+        oldest: a flood of new bags is slowed down to the disk's pace instead of piling up
+        open bags, each with its file and thread. If the oldest has not ended within
+        :data:`PENDING_WAIT_S` (a stuck disk), the call runs in the caller (a bag's finish
+        waits at most its close timeout).
         """
         with self._lock:
-            self._pending = [call for call in self._pending if not call.done]
+            self._pending = [call for call in self._pending if not _ran(call)]
             oldest = self._pending[0] if len(self._pending) >= MAX_PENDING else None
         if oldest is not None:
             try:
                 oldest.wait(PENDING_WAIT_S)
-            except (TimeoutError, IoThreadStopped):
-                pass  # a stuck disk: queue anyway, the exit safety net has the bags
+            except TimeoutError:  # a stuck finisher: no more queued behind it, run it here
+                call = Call(function, args)
+                call.run()
+                return call
+            except IoThreadStopped:
+                pass
         call = self._finisher.submit(function, *args)
         with self._lock:
             self._pending.append(call)
@@ -463,7 +500,7 @@ class SequenceRecorder:
     def _finish(self, bag: BagRecorder) -> List[str]:
         """Finish ``bag``, then apply retention (on the finisher thread; never raises)."""
         try:
-            if not bag.close():
+            if not bag.close() and not bag.finished:  # a finished one raised its failure
                 self._report(f'bag {bag.path} was not finished in time')
         except RecordingError as error:
             self._report(str(error))

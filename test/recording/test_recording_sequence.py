@@ -245,3 +245,49 @@ def test_a_flood_of_new_bags_waits_instead_of_piling_up(tmp_path):
         assert open_bag_paths() == [recorder.bag.path]
     assert open_bag_paths() == []
     assert len(os.listdir(tmp_path)) == MAX_PENDING + 3
+
+
+def test_every_sync_waits_for_the_finishes_queued_before_it(tmp_path):
+    """Two threads syncing at once both wait; neither returns while a finish is held."""
+    release = threading.Event()
+    with SequenceRecorder(str(tmp_path)) as recorder:
+        recorder.begin(1, 'held', inputs(1, T0, T0))
+        held_bag = recorder.bag
+        held = held_bag._io.submit(release.wait)
+        recorder.begin(2, 'next', inputs(2, T0 + MS, T0 + MS))
+        returned = []
+        syncs = [threading.Thread(target=lambda: (recorder.sync(), returned.append(
+            held_bag.finished))) for _ in range(2)]
+        for thread in syncs:
+            thread.start()
+        time.sleep(0.3)
+        assert returned == []  # both still waiting
+        release.set()
+        for thread in syncs:
+            thread.join(5.0)
+        assert returned == [True, True]
+        held.wait(5.0)
+
+
+def test_a_finish_queued_after_the_finisher_stopped_still_runs(tmp_path):
+    """A bag retired as a signal handler's close() stopped the finisher is finished anyway."""
+    recorder = SequenceRecorder(str(tmp_path))
+    recorder.begin(1, 'first', inputs(1, T0, T0))
+    first = recorder.bag
+    recorder._finisher.stop()  # what close() in a handler does while begin() runs
+    recorder.begin(2, 'second', inputs(2, T0 + MS, T0 + MS))
+    second = recorder.bag
+    recorder.close()
+    assert first.finished and second.finished and open_bag_paths() == []
+    assert [topic for topic, _, _, _ in rosbags_read(first.path)] == [POSES[0], DIMS[0]]
+
+
+def test_a_failed_start_leaves_no_thread(tmp_path):
+    """A recording directory that cannot be made raises before any thread is started."""
+    blocker = tmp_path / 'file'
+    blocker.write_text('not a directory')
+    before = threading.active_count()
+    for _ in range(3):
+        with pytest.raises(RecordingError, match='cannot create'):
+            SequenceRecorder(str(blocker / 'recordings'))
+    assert threading.active_count() == before
