@@ -217,10 +217,13 @@ def _protected(keep: Iterable[str]) -> set:
     return {os.path.realpath(path) for path in list(keep) + open_bag_paths()}
 
 
-def _trim(bags: List[BagDirectory], max_bytes: int, max_bags: int,
-          protected: set) -> Tuple[List[str], List[BagDirectory]]:
+def _trim(bags: List[BagDirectory], max_bytes: int, max_bags: int, protected: set,
+          recheck: bool = False) -> Tuple[List[str], List[BagDirectory]]:
     """
     Remove the oldest of ``bags`` (oldest first) that are not protected until both bounds hold.
+
+    With ``recheck`` (``bags`` may be stale) each bag is inspected again before it is
+    removed; one that changed since (another program still writing it) is kept this time.
 
     Returns
     -------
@@ -236,7 +239,14 @@ def _trim(bags: List[BagDirectory], max_bytes: int, max_bags: int,
         over = (max_bytes and total > max_bytes) or (max_bags and count > max_bags)
         if not over or os.path.realpath(bag.path) in protected:
             left.append(bag)
-        elif _remove_bag(bag.path):
+            continue
+        if recheck:
+            fresh = inspect_bag_directory(bag.path)
+            if fresh is not None and fresh != bag:  # written since it was read
+                left.append(fresh)
+                total += fresh.size_bytes - bag.size_bytes
+                continue
+        if _remove_bag(bag.path):
             removed.append(bag.path)
             total -= bag.size_bytes
             count -= 1
@@ -255,9 +265,11 @@ class RetentionIndex:
     The first pass, and every ``rescan_every``-th after it, lists the directory like
     :func:`enforce_retention` (about 90 ms for 1000 bags). The passes in between start from
     the bags left by the previous pass and read only the bags finished since (given by the
-    caller), those open in this process and those that were open at the previous pass. Bags
-    that another program adds to the directory or removes from it are seen at the next full
-    pass. Not thread safe: one thread at a time.
+    caller), those open in this process and those that were open at the previous pass, and
+    inspect a bag again before removing it (one that changed since it was read, another
+    program's bag still being written, stays). Bags that another program adds to the
+    directory or removes from it are counted from the next full pass. Not thread safe: one
+    thread at a time.
 
     Parameters
     ----------
@@ -311,7 +323,8 @@ class RetentionIndex:
             return []
         mine = [os.path.abspath(path) for path in open_bag_paths()]
         mine = [path for path in mine if os.path.dirname(path) == self._root]
-        if self._bags is None or self._passes % self._rescan_every == 0:
+        listed = self._bags is None or self._passes % self._rescan_every == 0
+        if listed:
             bags = list_bags(self._root)
         else:
             known = {bag.path: bag for bag in self._bags}
@@ -324,5 +337,6 @@ class RetentionIndex:
             bags = sorted(known.values(), key=lambda bag: (bag.mtime_ns, bag.path))
         self._passes += 1
         self._watched = mine
-        removed, self._bags = _trim(bags, self._max_bytes, self._max_bags, _protected(keep))
+        removed, self._bags = _trim(bags, self._max_bytes, self._max_bags, _protected(keep),
+                                    recheck=not listed)
         return removed

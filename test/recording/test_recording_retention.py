@@ -186,3 +186,17 @@ def test_index_forgets_bags_removed_by_others(tmp_path):
     assert sorted(os.listdir(tmp_path)) == ['c', 'd', 'e']
     with pytest.raises(RecordingError, match='rescan_every'):
         retention.RetentionIndex(str(tmp_path), rescan_every=0)
+
+
+def test_index_keeps_a_bag_written_since_it_was_listed(tmp_path):
+    """An old bag that another program writes to again is not removed on a stale age."""
+    for i, name in enumerate(['a', 'b']):
+        make_bag(tmp_path, name, age_s=100 - i)
+    index = retention.RetentionIndex(str(tmp_path), max_bytes=0, max_bags=2, rescan_every=8)
+    assert index.enforce() == []
+    with open(tmp_path / 'a' / 'a_0.mcap', 'ab') as stream:  # a is being written again
+        stream.write(b'\0' * 100)
+    make_bag(tmp_path, 'c', age_s=10)
+    # The index still has a as the oldest, but it changed: b goes instead.
+    assert names(index.enforce(finished=[str(tmp_path / 'c')])) == ['b']
+    assert sorted(os.listdir(tmp_path)) == ['a', 'c']
