@@ -50,6 +50,11 @@ class PlanRequest:
         measured.
     lead_s : float
         The re-plan starts at the first grid time at or after ``now_s + lead_s`` [s].
+    carry_max_s : float
+        Longest time [s], >= 0, a new sequence's measured state is carried at its velocity
+        from ``now_s`` to the sequence's ``t = 0``, either way (the node passes its
+        ``com_state_timeout``: a state is trusted that long); a longer gap is carried that
+        far only. 0: the state is used as measured.
 
     """
 
@@ -60,6 +65,7 @@ class PlanRequest:
     position: Optional[np.ndarray] = None
     velocity: Optional[np.ndarray] = None
     lead_s: float = 0.0
+    carry_max_s: float = 0.0
 
 
 @dataclass(eq=False)

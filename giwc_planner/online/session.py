@@ -34,8 +34,9 @@ new sequence, no state        the reference: the whole sequence from its own sta
 new sequence, state measured, the reference from the measured state at ``t = 0``
 ``now + lead - stamp < dt``   (``'reference'``): the sequence is current, its first step
                               has not passed; the state is moved from its time to
-                              ``t = 0`` at its velocity (``p + (stamp - now) v``: a state
-                              measured before the sequence's start is carried forward)
+                              ``t = 0`` at its velocity, ``p + c v`` with ``c`` the gap
+                              ``stamp - now`` clipped to ``carry_max_s`` either way (a
+                              state measured before the start is carried forward)
 new sequence, state measured  the reference from the sequence's start, then a re-plan from
 later                         the measured state (``'replan'``, ``accepted`` True)
 same sequence, state          a re-plan from the measured state (``'replan'``)
@@ -104,10 +105,11 @@ class OnlineSession:
                 < online.settings.dt - TIME_TOLERANCE)
             position = velocity = None
             if start_here:  # the measured state moved to t = 0 at its velocity
+                carry = min(max(request.stamp_s - request.now_s, -request.carry_max_s),
+                            request.carry_max_s)
                 position, velocity = propagate_state(
                     np.asarray(request.position, dtype=float),
-                    np.asarray(request.velocity, dtype=float), np.zeros(3),
-                    request.stamp_s - request.now_s)
+                    np.asarray(request.velocity, dtype=float), np.zeros(3), carry)
             plan = online.accept(request.sequence, request.stamp_s, position, velocity)
             self._key = request.key
             reference_time = time.perf_counter() - begin

@@ -85,7 +85,7 @@ def propagate_state(position: np.ndarray, velocity: np.ndarray, acceleration: np
     position, velocity, acceleration : np.ndarray
         Shape (3,), CoM position [m], velocity [m/s] and acceleration [m/s^2].
     duration_s : float
-        Time [s], >= 0.
+        Time [s]; negative integrates backward.
 
     Returns
     -------

@@ -577,7 +577,8 @@ class PlannerNode(Node):
             state, item = fresh
             request = PlanRequest(accepted.key, accepted.sequence, stamp_s,
                                   state.stamp_ns * 1e-9, state.position, state.velocity,
-                                  lead + max(now_ns - state.stamp_ns, 0) * 1e-9)
+                                  lead + max(now_ns - state.stamp_ns, 0) * 1e-9,
+                                  carry_max_s=self._values['com_state_timeout'])
             start = f'com_state at {state.stamp_ns * 1e-9 - stamp_s:.3f} s'
         elif trigger == 'sequence':
             request = PlanRequest(accepted.key, accepted.sequence, stamp_s)

@@ -61,12 +61,16 @@ def test_new_sequence_with_a_current_state_starts_from_it(session):
 def test_new_sequence_starts_from_the_state_moved_to_its_start(session):
     """A moving state measured before t = 0 (or just after it) is carried to t = 0."""
     start = np.array(SEQUENCE.start)
-    velocity = np.array([0.3, -0.1, 0.0])
-    for key, measured_at in (('e', STAMP - 0.25), ('f', STAMP + 0.004)):
-        reply = session.run(PlanRequest(key, SEQUENCE, STAMP, measured_at, start, velocity))
+    velocity = np.array([0.1, -0.04, 0.0])
+    # Carried the whole gap within carry_max_s (0.5 s), 0.5 s of a longer one, none at 0.
+    for key, measured_at, carry_max, carried in (
+            ('e', STAMP - 0.25, 0.5, 0.25), ('f', STAMP + 0.004, 0.5, -0.004),
+            ('g', STAMP - 3.0, 0.5, 0.5), ('h', STAMP - 0.25, 0.0, 0.0)):
+        reply = session.run(PlanRequest(key, SEQUENCE, STAMP, measured_at, start, velocity,
+                                        carry_max_s=carry_max))
         assert (reply.kind, reply.accepted) == ('reference', True)
-        np.testing.assert_allclose(reply.plan.positions[0],
-                                   start + (STAMP - measured_at) * velocity, atol=1e-9)
+        np.testing.assert_allclose(reply.plan.positions[0], start + carried * velocity,
+                                   atol=1e-9)
         np.testing.assert_allclose(reply.plan.velocities[0], velocity, atol=1e-9)
 
 
