@@ -52,6 +52,16 @@ from .recorder import BagRecorder
 from .retention import RetentionIndex
 
 
+class _RejectedKey:
+    """The key of the bag of rejected inputs (no sequence's key equals it)."""
+
+    def __repr__(self) -> str:
+        return 'REJECTED_KEY'
+
+
+#: :attr:`SequenceRecorder.key` while the open bag holds only rejected inputs.
+REJECTED_KEY = _RejectedKey()
+
 #: Finisher calls (a bag's finish, a retention pass) that may wait at once before a new one
 #: waits for the oldest, and that wait's bound [s].
 MAX_PENDING, PENDING_WAIT_S = 4, 10.0
@@ -180,12 +190,12 @@ class SequenceRecorder:
 
     @property
     def bag(self) -> Optional[BagRecorder]:
-        """Return the bag of the current sequence, or None."""
+        """Return the open bag, the current sequence's or that of rejected inputs; or None."""
         return self._bag
 
     @property
     def key(self) -> Optional[Hashable]:
-        """Return the key of the current sequence, or None."""
+        """Return the open bag's key: its sequence's, :data:`REJECTED_KEY`, or None."""
         return self._key if self._bag is not None else None
 
     def __enter__(self) -> 'SequenceRecorder':
@@ -292,8 +302,11 @@ class SequenceRecorder:
         """
         Record a rejected input as an excerpt (see :meth:`BagRecorder.write_rejected`).
 
-        It goes into the current sequence's bag when one is open, else into a bag of its
-        own (named with ``label``) that is finished at once.
+        It goes into the current sequence's bag when one is open, else into the bag of the
+        rejected inputs (named with ``label``; :attr:`key` is then :data:`REJECTED_KEY`).
+        That bag stays open for the rejected inputs that follow, until a sequence's bag
+        opens (:meth:`begin`) or :meth:`end`: a flood of bad messages fills one bag instead
+        of making a bag each, which would push every earlier bag out through retention.
 
         Returns
         -------
@@ -325,8 +338,8 @@ class SequenceRecorder:
         Returns
         -------
         str
-            The bag directory they went to: the current sequence's, or one of their own,
-            finished at once.
+            The bag directory they went to: the current sequence's, else the bag of the
+            rejected inputs (see :meth:`write_rejected`).
 
         Raises
         ------
@@ -337,19 +350,14 @@ class SequenceRecorder:
         with self._lock:
             if self._closed:
                 raise RecordingError(f'sequence recorder of {self._root} is closed')
-            if self._bag is not None:
-                for topic, type_name, data, log_time_ns in items:
-                    self._bag.write_rejected(topic, type_name, data, log_time_ns, reason,
-                                             stamp_ns)
-                self._after_write()
-                return self._bag.path
-            bag = self._open_bag(label, None)
-            try:
-                for topic, type_name, data, log_time_ns in items:
-                    bag.write_rejected(topic, type_name, data, log_time_ns, reason, stamp_ns)
-            finally:
-                self._finish_later(bag)
-            return bag.path
+            if self._bag is None:  # the rejected inputs' own bag, open until begin() or end()
+                bag = self._open_bag(label, None)
+                self._bag, self._key, self._file_count = bag, REJECTED_KEY, bag.file_count
+            for topic, type_name, data, log_time_ns in items:
+                self._bag.write_rejected(topic, type_name, data, log_time_ns, reason,
+                                         stamp_ns)
+            self._after_write()
+            return self._bag.path
 
     def flush(self) -> None:
         """Push the current bag to disk (see :meth:`BagRecorder.flush`); no bag: nothing."""
@@ -442,8 +450,8 @@ class SequenceRecorder:
         return (call.result or []) if call is not None else []
 
     def _current(self) -> BagRecorder:
-        """Return the open bag, else raise RecordingError."""
-        if self._bag is None:
+        """Return the open sequence's bag, else raise RecordingError."""
+        if self._bag is None or self._key is REJECTED_KEY:
             raise RecordingError('no sequence bag is open; call begin() first')
         return self._bag
 

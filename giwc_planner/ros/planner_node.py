@@ -740,7 +740,8 @@ class PlannerNode(Node):
         recording = self._recording
         if recording is not None and recording.key is not None:
             with self._lock:
-                idle = self._outstanding == 0 and now - self._last_activity > BAG_IDLE_S
+                idle = self._outstanding == 0 and now - max(
+                    self._last_activity, recording.last_write_s) > BAG_IDLE_S
             if idle:
                 recording.end(wait=False)  # finished on the recorder's thread
         if recording is not None:

@@ -63,6 +63,8 @@ class RunRecording:
         self._qos: Dict[str, Tuple[float, Optional[str]]] = {}
         self._lock = threading.Lock()
         self.enabled = True
+        #: time.monotonic() of the latest record (the node finishes a bag idle for 1 s).
+        self.last_write_s = time.monotonic()
 
     @property
     def key(self) -> Optional[Hashable]:
@@ -90,6 +92,7 @@ class RunRecording:
         """Open the bag of a new sequence with its inputs (see SequenceRecorder.begin)."""
         if not self.enabled:
             return False
+        self.last_write_s = time.monotonic()
         return self._guard(lambda: self._recorder.begin(key, label, sorted(
             inputs, key=lambda item: item.log_time_ns)), False)
 
@@ -98,6 +101,7 @@ class RunRecording:
         """Record one message into ``key``'s bag; False when that bag is not open."""
         if not self.enabled:
             return False
+        self.last_write_s = time.monotonic()
 
         def write():
             if self._recorder.key != key:
@@ -119,6 +123,7 @@ class RunRecording:
         """Record a rejected input as a bounded excerpt; return the bag it went to."""
         if not self.enabled:
             return None
+        self.last_write_s = time.monotonic()
         return self._guard(lambda: self._recorder.write_rejected(
             topic, type_name, data, log_time_ns, reason, stamp_ns), None)
 
@@ -127,6 +132,7 @@ class RunRecording:
         """Record inputs rejected together (``(topic, type, data, log time)``) in one bag."""
         if not self.enabled:
             return None
+        self.last_write_s = time.monotonic()
         return self._guard(lambda: self._recorder.write_rejected_inputs(
             items, reason, stamp_ns), None)
 

@@ -24,7 +24,7 @@ from bag_test_helpers import (DIMS, dims_cdr, file_order, metadata_yaml, POSES, 
 from giwc_planner.recording import (EXCERPT_TOPIC, InputMessage, LATCHED_QOS,
                                     open_bag_paths, RecordingError, RecordingLimits,
                                     SequenceRecorder)
-from giwc_planner.recording.sequence_recorder import MAX_PENDING
+from giwc_planner.recording.sequence_recorder import MAX_PENDING, REJECTED_KEY
 import pytest
 from rosbags.rosbag2 import Reader
 
@@ -137,12 +137,12 @@ def test_start_up_retention_trims_the_directory(tmp_path):
 
 
 def test_rejected_input_without_sequence_gets_own_bag(tmp_path):
-    """A rejected input with no sequence open goes to a finished bag of its own."""
+    """A rejected input with no sequence open goes to a bag of its own, not a sequence's."""
     with SequenceRecorder(str(tmp_path)) as recorder:
         path = recorder.write_rejected(DIMS[0], DIMS[1], b'\x00\x01', T0, 'bad_input: stamp')
-        assert recorder.bag is None
+        assert recorder.key is REJECTED_KEY and recorder.bag.path == path
         with pytest.raises(RecordingError, match='begin'):
-            replan(recorder, T0)
+            replan(recorder, T0)  # no sequence: a re-plan's record has no bag
     assert [(topic, typ) for topic, typ, _, _ in rosbags_read(path)] == [
         (EXCERPT_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray')]
     with pytest.raises(RecordingError, match='closed'):
@@ -150,16 +150,42 @@ def test_rejected_input_without_sequence_gets_own_bag(tmp_path):
 
 
 def test_inputs_rejected_together_share_one_bag(tmp_path):
-    """A rejected sequence's two halves, with no sequence open, go to one finished bag."""
+    """A rejected sequence's two halves, with no sequence open, go to one bag."""
     with SequenceRecorder(str(tmp_path)) as recorder:
         path = recorder.write_rejected_inputs(
             [(POSES[0], POSES[1], b'\x00\x01', T0), (DIMS[0], DIMS[1], b'\x02', T0 + 5)],
             'bad_input: mu', T0)
-        assert recorder.bag is None
+        assert recorder.key is REJECTED_KEY
     assert os.listdir(tmp_path) == [os.path.basename(path)]
     excerpts = list(rosbags_read(path))
     assert [topic for topic, _, _, _ in excerpts] == [EXCERPT_TOPIC, EXCERPT_TOPIC]
     assert [stamp for _, _, stamp, _ in excerpts] == [T0, T0 + 5]
+
+
+def test_a_flood_of_rejected_inputs_fills_one_bag(tmp_path):
+    """
+    500 rejected inputs with no sequence open make one bag, not 500.
+
+    A bag each would let a flood of bad messages push every earlier recording out through
+    retention (record_max_bags). The bag is finished when a sequence's bag opens; later
+    rejected inputs go into that sequence's bag.
+    """
+    with SequenceRecorder(str(tmp_path), RecordingLimits(max_bags=3)) as recorder:
+        recorder.begin(1, 'kept', inputs(1, T0, T0))
+        kept = recorder.bag.path
+        recorder.end()
+        for k in range(500):
+            recorder.write_rejected(DIMS[0], DIMS[1], bytes([k % 256]) * 40, T0 + k * MS,
+                                    'bad_input: magic')
+        rejected = recorder.bag.path
+        assert recorder.begin(2, 'next', inputs(2, T0 + 600 * MS, T0 + 600 * MS))
+        recorder.write_rejected(DIMS[0], DIMS[1], b'\x00', T0 + 601 * MS, 'bad_input: magic')
+        following = recorder.bag.path
+    assert sorted(os.listdir(tmp_path)) == sorted(
+        os.path.basename(path) for path in (kept, rejected, following))
+    assert len(rosbags_read(rejected)) == 500
+    topics = [topic for topic, _, _, _ in rosbags_read(following)]
+    assert topics == [POSES[0], DIMS[0], EXCERPT_TOPIC]
 
 
 def test_begin_returns_before_the_previous_bag_is_finished(tmp_path):

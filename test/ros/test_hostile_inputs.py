@@ -381,20 +381,25 @@ def test_a_full_recording_directory_does_not_stall_new_sequences(tmp_path):
 
 
 def test_rejected_input_then_sigint_leaves_a_finished_bounded_bag(tmp_path):
-    """SIGINT right after a rejection: exit 0, the excerpt's bag finished and small."""
+    """Twenty rejected sequences, then SIGINT: exit 0, one finished bag of excerpts, small."""
     domain_id = own_domain()
     with NodeProcess(tmp_path, domain_id) as process:
         with connected_client(process, domain_id, 'giwc_test_excerpt') as client:
             stamp_ns = client.now_ns()
-            poses, dims = encode('box', stamp_ns)
-            set_field(dims, 0, 'mu', 1.7e308)
-            client.publish_sequence(poses, dims)
-            status = client.wait_status(stamp_ns, timeout_s=20.0)
-            assert status['event'] == 'rejected'
+            for k in range(20):
+                poses, dims = encode('box', stamp_ns + k)
+                set_field(dims, 0, 'mu', 1.7e308)
+                client.publish_sequence(poses, dims)
+                client.spin_for(0.05)  # within the topics' keep-last-10 queues
+            assert client.spin_until(lambda: sum(
+                s['event'] == 'rejected' for s in client.statuses) == 20, 20.0), [
+                s['event'] for s in client.statuses]
             process.send_signal(signal.SIGINT)
             assert process.wait(20.0) == 0, process.log_text()
     bags = [p for p in process.record_dir.iterdir() if p.is_dir()]
-    assert len(bags) == 1, bags  # both halves of the rejected sequence, in one bag
+    # Both halves of each rejected sequence, all in one bag: a bag each would push earlier
+    # recordings out through retention.
+    assert len(bags) == 1, bags
     assert (bags[0] / 'metadata.yaml').is_file(), bags
-    assert 'message_count: 2' in (bags[0] / 'metadata.yaml').read_text()
-    assert sum(f.stat().st_size for b in bags for f in b.iterdir()) < 64 * 1024
+    assert 'message_count: 40' in (bags[0] / 'metadata.yaml').read_text()
+    assert sum(f.stat().st_size for b in bags for f in b.iterdir()) < 128 * 1024
