@@ -83,9 +83,9 @@ def xyz(vector):
     return [vector.x, vector.y, vector.z]
 
 
-def plan_scenario(client, name, **changes):
-    """Publish a scenario with a fresh stamp; return (stamp, status, path, trajectory)."""
-    stamp_ns = client.now_ns()
+def plan_scenario(client, name, ahead_s=0.0, **changes):
+    """Publish a scenario stamped ``ahead_s`` [s] ahead; return (stamp, status, path, traj)."""
+    stamp_ns = client.now_ns() + int(ahead_s * 1e9)
     client.publish_sequence(*encode(name, stamp_ns, **changes))
     return (stamp_ns,) + client.wait_plan(stamp_ns)
 
@@ -253,7 +253,9 @@ def test_fresh_com_state_sets_the_start(client, node):
     start = (0.03, 0.02, 0.68)
     client.publish('com_state', odometry(client, start))
     client.spin_for(0.3)
-    stamp_ns, status, path, _ = plan_scenario(client, 'flat_straight')
+    # Stamped ahead: the node takes it before its first step passes even on a busy machine,
+    # so the reference itself starts from the state (a later one is a re-plan from it).
+    stamp_ns, status, path, _ = plan_scenario(client, 'flat_straight', ahead_s=0.2)
     assert 'from com_state' in status['message']
     np.testing.assert_allclose(xyz(path.poses[0].pose.position), start, atol=1e-6)
     (bag_dir,) = node.run_directories(f'seq_{stamp_ns}_')
