@@ -170,7 +170,7 @@ class PlannerNode(Node):
             'plans',
             'replans', 'failures', 'superseded', 'coalesced', 'message_gaps',
             'states_ignored', 'states_stale', 'slow_callbacks', 'callback_errors',
-            'recording_errors'), 0)
+            'recording_errors', 'excerpts_dropped'), 0)
         self._callback_max_s: Dict[str, float] = {}  # wall time [s], by callback name
         self._callback_cpu_max_s: Dict[str, float] = {}  # its thread's CPU time [s]
         self._last_sequence_number: Dict[str, int] = {}
@@ -285,7 +285,8 @@ class PlannerNode(Node):
         try:
             return RunRecording(self, self._values['record_dir'],
                                 RecordingLimits.from_parameters(self._values),
-                                self._recording_failed)
+                                self._recording_failed,
+                                lambda count: self._count('excerpts_dropped', count))
         except (GiwcPlannerError, OSError) as error:
             self._count('recording_errors')
             self.publish_status('warn', 'recording_error', f'recording failed, planning '

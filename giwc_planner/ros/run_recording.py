@@ -31,6 +31,10 @@ from ..recording import (InputMessage, qos_profiles_yaml_from_endpoints, Recordi
 
 #: How long the offered QoS of an input topic's publishers is reused [s].
 QOS_CACHE_S = 1.0
+#: Excerpts of rejected inputs recorded per second at most [1/s], after a burst of
+#: ``EXCERPT_BURST``: the rest of a flood is counted, not recorded (recorded, a sustained
+#: flood would fill ``record_max_bytes`` and retention would remove earlier bags for it).
+EXCERPT_RATE, EXCERPT_BURST = 50.0, 100
 
 
 class RunRecording:
@@ -47,6 +51,9 @@ class RunRecording:
         Size bounds and retention.
     on_error : callable
         ``on_error(text)`` for a recording failure.
+    on_dropped : callable, optional
+        ``on_dropped(count)`` for rejected inputs not recorded, past the excerpt rate
+        (:data:`EXCERPT_RATE`, :data:`EXCERPT_BURST`).
 
     Raises
     ------
@@ -56,15 +63,20 @@ class RunRecording:
     """
 
     def __init__(self, node, root: str, limits: RecordingLimits,
-                 on_error: Callable[[str], None]):
+                 on_error: Callable[[str], None],
+                 on_dropped: Optional[Callable[[int], None]] = None):
         self._node = node
         self._on_error = on_error
+        self._on_dropped = on_dropped
         self._recorder = SequenceRecorder(root, limits)
         self._qos: Dict[str, Tuple[float, Optional[str]]] = {}
         self._lock = threading.Lock()
         self.enabled = True
         #: time.monotonic() of the latest record (the node finishes a bag idle for 1 s).
         self.last_write_s = time.monotonic()
+        #: Rejected inputs not recorded (past the excerpt rate) since the start.
+        self.excerpts_dropped = 0
+        self._tokens, self._tokens_at = float(EXCERPT_BURST), time.monotonic()
 
     @property
     def key(self) -> Optional[Hashable]:
@@ -121,7 +133,7 @@ class RunRecording:
     def write_rejected(self, topic: str, type_name: str, data: bytes, log_time_ns: int,
                        reason: str, stamp_ns: Optional[int] = None) -> Optional[str]:
         """Record a rejected input as a bounded excerpt; return the bag it went to."""
-        if not self.enabled:
+        if not self.enabled or not self._allow_excerpts(1):
             return None
         self.last_write_s = time.monotonic()
         return self._guard(lambda: self._recorder.write_rejected(
@@ -130,7 +142,7 @@ class RunRecording:
     def write_rejected_inputs(self, items, reason: str, stamp_ns: Optional[int] = None
                               ) -> Optional[str]:
         """Record inputs rejected together (``(topic, type, data, log time)``) in one bag."""
-        if not self.enabled:
+        if not self.enabled or not self._allow_excerpts(len(items)):
             return None
         self.last_write_s = time.monotonic()
         return self._guard(lambda: self._recorder.write_rejected_inputs(
@@ -148,6 +160,21 @@ class RunRecording:
         """Finish the open bag and stop recording (idempotent)."""
         self.enabled = False
         self._guard(self._recorder.close, None)
+
+    def _allow_excerpts(self, count: int) -> bool:
+        """Take ``count`` excerpts from the rate's bucket; count them as dropped if empty."""
+        now = time.monotonic()
+        with self._lock:
+            self._tokens = min(float(EXCERPT_BURST),
+                               self._tokens + (now - self._tokens_at) * EXCERPT_RATE)
+            self._tokens_at = now
+            if self._tokens >= count:
+                self._tokens -= count
+                return True
+            self.excerpts_dropped += count
+        if self._on_dropped is not None:
+            self._on_dropped(count)
+        return False
 
     def report_errors(self):
         """Report the failures of bags finished in the background since the last call."""
