@@ -500,6 +500,13 @@ def _count(words: np.ndarray) -> np.ndarray:
     return np.bitwise_count(words).sum(axis=1, dtype=np.int64)
 
 
+def _count_each(words: np.ndarray, others: np.ndarray) -> np.ndarray:
+    """Return the members common to each row of ``words`` (r, W) and of ``others`` (n, W)."""
+    common = np.bitwise_count(words[:, None, :] & others[None, :, :])
+    return common[:, :, 0].astype(np.int64) if common.shape[2] == 1 \
+        else common.sum(axis=2, dtype=np.int64)
+
+
 def _stable_order(keys: np.ndarray) -> np.ndarray:
     """Return a stable sorting permutation of int keys (n,), without sorting sorted keys."""
     if len(keys) < 2 or (keys[1:] >= keys[:-1]).all():
@@ -746,10 +753,10 @@ def _intersection_facets(faces: np.ndarray, independent: np.ndarray, group: np.n
     """
     Return the facets of faces ``other``: intersections with their siblings of rank dim - 1.
 
-    The rank is read off ``dim - 1`` members known to be independent in either face where
-    there are such; an intersection strictly inside another one of the same face is not a
-    facet of it (it is a face of that smaller face) and is dropped; the rest are tested by
-    :func:`_has_rank`.
+    The rank is read off ``dim - 1`` members known to be independent in either face, or
+    else in any face of the level, where there are such; an intersection strictly inside
+    another one of the same face is not a facet of it (it is a face of that smaller face)
+    and is dropped; the rest are tested by :func:`_has_rank`.
 
     Returns
     -------
@@ -768,6 +775,14 @@ def _intersection_facets(faces: np.ndarray, independent: np.ndarray, group: np.n
     known[by_sibling] = known_sibling[by_sibling]
     ranked |= by_sibling
     rest = (~ranked).nonzero()[0]
+    if len(rest):  # dim - 1 members known independent in any face of the level
+        inside = _count_each(intersections[rest], independent) >= dim - 1  # (r, n)
+        hit = inside.any(axis=1)
+        if hit.any():
+            found, which = rest[hit], inside[hit].argmax(axis=1)
+            known[found] = intersections[found] & independent[which]
+            ranked[found] = True
+            rest = rest[~hit]
     # Inside another intersection of the same face: a face of that one, not of rank dim - 1.
     if len(rest):
         rest = rest[_are_maximal(intersections, owner, rest)]
