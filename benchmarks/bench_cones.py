@@ -24,7 +24,6 @@ median, 4-contact < 50 ms median. Usage::
 """
 
 import argparse
-import json
 import math
 import os
 import sys
@@ -40,7 +39,8 @@ from giwc_planner.exceptions import ConeError  # noqa: E402
 from giwc_planner.geometry.contact import make_surface  # noqa: E402
 from giwc_planner.runtime.process import child_environment  # noqa: E402
 from giwc_planner.runtime.service import DEFAULT_CHILD_ENV  # noqa: E402
-from giwc_planner.tools.benchmark import build_machine_header  # noqa: E402
+from giwc_planner.tools.benchmark import (build_machine_header,  # noqa: E402
+                                          write_report)
 
 DEG = math.pi / 180.0
 #: Median time targets [s] by number of contacts.
@@ -225,10 +225,7 @@ def main(argv=None):
     print(format_table(results))
     misses = [name for name, row in results.items() if row['verdict'] == 'MISS']
     print(f'{len(misses)} target(s) missed' + (f': {", ".join(misses)}' if misses else ''))
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-    with open(args.out, 'w', encoding='utf-8') as report:
-        json.dump({'header': header, 'results': results}, report, indent=2)
-    print(f'wrote {args.out}')
+    write_report(args.out, {'header': header, 'results': results})
     return 0
 
 

@@ -36,7 +36,6 @@ full listings (one new bag read).
 """
 
 import argparse
-import json
 import os
 from pathlib import Path
 import statistics
@@ -49,7 +48,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from giwc_planner.recording import (InputMessage, new_bag_path,  # noqa: E402
                                     RetentionIndex, SequenceRecorder)
 from giwc_planner.recording.recorder import BagRecorder  # noqa: E402
-from giwc_planner.tools.benchmark import build_machine_header  # noqa: E402
+from giwc_planner.tools.benchmark import (build_machine_header,  # noqa: E402
+                                          write_report)
 
 #: Bags already in the recording directory, per row.
 BAG_COUNTS = (10, 300, 1000)
@@ -156,10 +156,7 @@ def main() -> int:
             print(f'{row["bags"]:5d} {label:>15} {cpu["median_ms"]:8.2f} {cpu["p90_ms"]:8.2f}')
     report = {'header': {**build_machine_header(), 'switches': args.switches},
               'rows': rows}
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-    with open(args.out, 'w', encoding='utf-8') as stream:
-        json.dump(report, stream, indent=2)
-    print(f'wrote {args.out}')
+    write_report(args.out, report)
     return 0
 
 

@@ -38,7 +38,6 @@ measures, printing a table and writing JSON:
 
 import argparse
 from dataclasses import replace
-import json
 from pathlib import Path
 import statistics
 import sys
@@ -51,6 +50,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from giwc_planner.online.walks import make_walk  # noqa: E402
 from giwc_planner.ros.messages import encode_sequence_messages  # noqa: E402
+from giwc_planner.tools.benchmark import write_report  # noqa: E402
 from overload import pads_sequence  # noqa: E402
 import psutil  # noqa: E402
 from ros_harness import Client, NodeProcess, random_domain_id  # noqa: E402
@@ -204,9 +204,7 @@ def main() -> int:
     print(f'{"timeout overrun past plan_timeout 0.5 s [s]":<46} '
           f'{max(r["overrun_s"] for r in timeout["runs"]):>22.3f} {"<= 1":>10}  '
           f'{"PASS" if ok_timeout else "MISS"}')
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(report, indent=1))
-    print(f'wrote {args.out}')
+    write_report(args.out, report)
     return 0
 
 

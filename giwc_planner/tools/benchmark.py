@@ -136,6 +136,14 @@ def build_machine_header() -> Dict[str, object]:
     }
 
 
+def write_report(path: str, report: Dict[str, object]) -> None:
+    """Write a benchmark's JSON report to ``path`` (folders created) and say where."""
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(path, 'w', encoding='utf-8') as stream:
+        json.dump(report, stream, indent=1)
+    print(f'wrote {path}')
+
+
 def build_header(args: argparse.Namespace) -> Dict[str, object]:
     """Return the report header: date, machine, versions, options and targets."""
     return {
@@ -572,10 +580,7 @@ def main(argv: Optional[List[str]] = None) -> int:
               f'{args.replan_rate:g} Hz, receding window {args.horizon:g} s, recording on; '
               f'planner = time in the planning process, overhead = latency - planner [ms]')
         print(format_node_replan_table(node_rows))
-    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-    with open(args.out, 'w', encoding='utf-8') as stream:
-        json.dump(report, stream, indent=1)
-    print(f'wrote {args.out}')
+    write_report(args.out, report)
     return 0
 
 
