@@ -33,7 +33,7 @@ from .limits import (DEFAULT_MAX_MESSAGE_BYTES, DEFAULT_RECORD_MAX_BAGS,
 from .open_bags import finish_open_bags, open_bag_paths
 from .recorder import BagRecorder
 from .retention import enforce_retention, list_bags, RetentionIndex
-from .sequence_recorder import InputMessage, new_bag_path, SequenceRecorder
+from .sequence_recorder import InputMessage, new_bag_path, REJECTED_KEY, SequenceRecorder
 
 __all__ = [
     'BagRecorder',
@@ -59,6 +59,7 @@ __all__ = [
     'RecordingError',
     'RecordingLimits',
     'RecordingWarning',
+    'REJECTED_KEY',
     'repair_bag',
     'RetentionIndex',
     'SequenceRecorder',

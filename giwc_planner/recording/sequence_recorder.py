@@ -16,7 +16,8 @@
 Continuous re-planning: one bag per contact sequence, split into files by size.
 
 :class:`SequenceRecorder` keeps one :class:`~giwc_planner.recording.recorder.BagRecorder`
-open for the sequence being re-planned. :meth:`SequenceRecorder.begin` opens the bag of a
+open for the sequence being re-planned (or, while there is none, one for rejected inputs:
+see :meth:`SequenceRecorder.write_rejected`). :meth:`SequenceRecorder.begin` opens the bag of a
 new sequence and records its inputs once, in arrival order; every re-plan then adds its
 state (``com_state``), outputs and statuses with :meth:`SequenceRecorder.write`. When a
 file reaches ``split_bytes`` the bag goes on in ``<bag>_<k+1>.mcap`` in the same
@@ -61,6 +62,10 @@ class _RejectedKey:
 
 #: :attr:`SequenceRecorder.key` while the open bag holds only rejected inputs.
 REJECTED_KEY = _RejectedKey()
+
+#: Longest time a bag of rejected inputs takes new ones [s] (a crash loses at most its
+#: unwritten chunk; the next rejected input opens a new bag).
+REJECTED_BAG_S = 60.0
 
 #: Finisher calls (a bag's finish, a retention pass) that may wait at once before a new one
 #: waits for the oldest, and that wait's bound [s].
@@ -163,6 +168,7 @@ class SequenceRecorder:
         self._closed = False
         #: The bag directory being created by :meth:`_open_bag` (kept by retention).
         self._opening: Optional[str] = None
+        self._rejected_since = 0.0  # time.monotonic() the bag of rejected inputs opened
         self._pending: List[Call] = []
         self._errors: List[str] = []
         self._errors_lock = threading.Lock()
@@ -258,7 +264,8 @@ class SequenceRecorder:
 
     def write(self, topic: str, type_name: str, data: bytes, log_time_ns: int,
               publish_time_ns: Optional[int] = None,
-              qos_profiles_yaml: Optional[str] = None) -> bool:
+              qos_profiles_yaml: Optional[str] = None,
+              key: Optional[Hashable] = None) -> bool:
         """
         Record one message of the current sequence (a state, an output, a status).
 
@@ -276,11 +283,15 @@ class SequenceRecorder:
             Publish time [ns]; defaults to the log time.
         qos_profiles_yaml : str, optional
             Offered QoS YAML; None: reliable, volatile, keep last 10.
+        key : Hashable, optional
+            Write only if the open bag is this sequence's (checked under the lock, so a
+            concurrent :meth:`begin` cannot send it to the next sequence's bag).
 
         Returns
         -------
         bool
-            True when written in full, False when only an excerpt was (too large).
+            True when written in full; False when only an excerpt was (too large), or when
+            ``key`` is not the open bag's (nothing written).
 
         Raises
         ------
@@ -289,6 +300,8 @@ class SequenceRecorder:
 
         """
         with self._lock:
+            if key is not None and (self._bag is None or self._key != key):
+                return False
             bag = self._current()
             bag.add_topic(topic, type_name,
                           DEFAULT_QOS if qos_profiles_yaml is None else qos_profiles_yaml)
@@ -305,8 +318,10 @@ class SequenceRecorder:
         It goes into the current sequence's bag when one is open, else into the bag of the
         rejected inputs (named with ``label``; :attr:`key` is then :data:`REJECTED_KEY`).
         That bag stays open for the rejected inputs that follow, until a sequence's bag
-        opens (:meth:`begin`) or :meth:`end`: a flood of bad messages fills one bag instead
-        of making a bag each, which would push every earlier bag out through retention.
+        opens (:meth:`begin`), :meth:`end`, or :data:`REJECTED_BAG_S` after it opened (the
+        next one then opens another): a flood of bad messages fills a bag a minute
+        instead of making a bag each, which would push every earlier bag out through
+        retention. (The node also bounds the excerpts' rate and number.)
 
         Returns
         -------
@@ -350,9 +365,13 @@ class SequenceRecorder:
         with self._lock:
             if self._closed:
                 raise RecordingError(f'sequence recorder of {self._root} is closed')
+            if self._key is REJECTED_KEY and \
+                    time.monotonic() - self._rejected_since > REJECTED_BAG_S:
+                self._retire()  # a long flood: bags of a minute each, removable by age
             if self._bag is None:  # the rejected inputs' own bag, open until begin() or end()
                 bag = self._open_bag(label, None)
                 self._bag, self._key, self._file_count = bag, REJECTED_KEY, bag.file_count
+                self._rejected_since = time.monotonic()
             for topic, type_name, data, log_time_ns in items:
                 self._bag.write_rejected(topic, type_name, data, log_time_ns, reason,
                                          stamp_ns)
@@ -367,7 +386,7 @@ class SequenceRecorder:
 
     def end(self, wait: bool = True) -> List[str]:
         """
-        Finish the current sequence's bag, then apply retention.
+        Finish the open bag (a sequence's or the rejected inputs'), then apply retention.
 
         Parameters
         ----------

@@ -480,12 +480,13 @@ class PlannerNode(Node):
             self._accept(stamp_ns, result.poses, result.dims)
         elif result.outcome == SUPERSEDED:
             self._count('superseded')
-            for (half, _), name in ((result.poses, POSES_TOPIC), (result.dims, DIMS_TOPIC)):
-                if self._recording is not None:
-                    self._recording.write_rejected(
-                        half.topic, half.type_name, half.data, half.log_time_ns,
-                        f'superseded: sequence {stamp_ns} completed after the newer '
-                        f'{result.newer_stamp_ns}', stamp_ns)
+            if self._recording is not None:  # both halves or neither (the excerpt rate)
+                self._recording.write_rejected_inputs(
+                    [(half.topic, half.type_name, half.data, half.log_time_ns)
+                     for half, _ in sorted((result.poses, result.dims),
+                                           key=lambda pair: pair[0].log_time_ns)],
+                    f'superseded: sequence {stamp_ns} completed after the newer '
+                    f'{result.newer_stamp_ns}', stamp_ns)
             self.publish_status('warn', 'superseded', f'sequence {stamp_ns} completed after '
                                 f'the newer sequence {result.newer_stamp_ns}: not planned',
                                 stamp_ns=stamp_ns, reason='superseded')

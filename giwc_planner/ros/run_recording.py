@@ -27,7 +27,7 @@ import time
 from typing import Callable, Dict, Hashable, Iterable, List, Optional, Tuple
 
 from ..recording import (InputMessage, qos_profiles_yaml_from_endpoints, RecordingError,
-                         RecordingLimits, SequenceRecorder)
+                         RecordingLimits, REJECTED_KEY, SequenceRecorder)
 
 #: How long the offered QoS of an input topic's publishers is reused [s].
 QOS_CACHE_S = 1.0
@@ -35,6 +35,9 @@ QOS_CACHE_S = 1.0
 #: ``EXCERPT_BURST``: the rest of a flood is counted, not recorded (recorded, a sustained
 #: flood would fill ``record_max_bytes`` and retention would remove earlier bags for it).
 EXCERPT_RATE, EXCERPT_BURST = 50.0, 100
+#: Excerpts of rejected inputs recorded in one run at most (about 10 MB): a flood that goes
+#: on for hours is counted past it, and cannot fill ``record_max_bytes`` with excerpts.
+EXCERPT_BUDGET = 10_000
 
 
 class RunRecording:
@@ -53,7 +56,7 @@ class RunRecording:
         ``on_error(text)`` for a recording failure.
     on_dropped : callable, optional
         ``on_dropped(count)`` for rejected inputs not recorded, past the excerpt rate
-        (:data:`EXCERPT_RATE`, :data:`EXCERPT_BURST`).
+        (:data:`EXCERPT_RATE`, :data:`EXCERPT_BURST`) or the run's :data:`EXCERPT_BUDGET`.
 
     Raises
     ------
@@ -72,15 +75,16 @@ class RunRecording:
         self._qos: Dict[str, Tuple[float, Optional[str]]] = {}
         self._lock = threading.Lock()
         self.enabled = True
-        #: time.monotonic() of the latest record (the node finishes a bag idle for 1 s).
+        #: time.monotonic() of the latest record into the bag of rejected inputs (the node
+        #: finishes it 1 s after; a sequence's bag 1 s after its last plan).
         self.last_write_s = time.monotonic()
-        #: Rejected inputs not recorded (past the excerpt rate) since the start.
-        self.excerpts_dropped = 0
+        #: Rejected inputs recorded, and not recorded (past the rate or the budget).
+        self.excerpts_recorded = self.excerpts_dropped = 0
         self._tokens, self._tokens_at = float(EXCERPT_BURST), time.monotonic()
 
     @property
     def key(self) -> Optional[Hashable]:
-        """Return the key of the sequence whose bag is open."""
+        """Return the open bag's key: its sequence's, ``REJECTED_KEY`` or None."""
         return self._recorder.key
 
     def offered_qos(self, topic: str) -> Optional[str]:
@@ -104,7 +108,6 @@ class RunRecording:
         """Open the bag of a new sequence with its inputs (see SequenceRecorder.begin)."""
         if not self.enabled:
             return False
-        self.last_write_s = time.monotonic()
         return self._guard(lambda: self._recorder.begin(key, label, sorted(
             inputs, key=lambda item: item.log_time_ns)), False)
 
@@ -113,14 +116,8 @@ class RunRecording:
         """Record one message into ``key``'s bag; False when that bag is not open."""
         if not self.enabled:
             return False
-        self.last_write_s = time.monotonic()
-
-        def write():
-            if self._recorder.key != key:
-                return False
-            return self._recorder.write(topic, type_name, data, log_time_ns,
-                                        qos_profiles_yaml=qos_yaml)
-        return self._guard(write, False)
+        return self._guard(lambda: self._recorder.write(
+            topic, type_name, data, log_time_ns, qos_profiles_yaml=qos_yaml, key=key), False)
 
     def write_batch(self, key: Hashable, items: List[Tuple[str, str, bytes, int,
                                                            Optional[str]]]) -> bool:
@@ -133,20 +130,19 @@ class RunRecording:
     def write_rejected(self, topic: str, type_name: str, data: bytes, log_time_ns: int,
                        reason: str, stamp_ns: Optional[int] = None) -> Optional[str]:
         """Record a rejected input as a bounded excerpt; return the bag it went to."""
-        if not self.enabled or not self._allow_excerpts(1):
-            return None
-        self.last_write_s = time.monotonic()
-        return self._guard(lambda: self._recorder.write_rejected(
-            topic, type_name, data, log_time_ns, reason, stamp_ns), None)
+        return self.write_rejected_inputs([(topic, type_name, data, log_time_ns)], reason,
+                                          stamp_ns)
 
     def write_rejected_inputs(self, items, reason: str, stamp_ns: Optional[int] = None
                               ) -> Optional[str]:
         """Record inputs rejected together (``(topic, type, data, log time)``) in one bag."""
         if not self.enabled or not self._allow_excerpts(len(items)):
             return None
-        self.last_write_s = time.monotonic()
-        return self._guard(lambda: self._recorder.write_rejected_inputs(
+        path = self._guard(lambda: self._recorder.write_rejected_inputs(
             items, reason, stamp_ns), None)
+        if self._recorder.key is REJECTED_KEY:  # a sequence's bag is not kept open by these
+            self.last_write_s = time.monotonic()
+        return path
 
     def flush(self):
         """Push the open bag to disk."""
@@ -168,8 +164,9 @@ class RunRecording:
             self._tokens = min(float(EXCERPT_BURST),
                                self._tokens + (now - self._tokens_at) * EXCERPT_RATE)
             self._tokens_at = now
-            if self._tokens >= count:
+            if self._tokens >= count and self.excerpts_recorded + count <= EXCERPT_BUDGET:
                 self._tokens -= count
+                self.excerpts_recorded += count
                 return True
             self.excerpts_dropped += count
         if self._on_dropped is not None:

@@ -24,6 +24,7 @@ from bag_test_helpers import (DIMS, dims_cdr, file_order, metadata_yaml, POSES, 
 from giwc_planner.recording import (EXCERPT_TOPIC, InputMessage, LATCHED_QOS,
                                     open_bag_paths, RecordingError, RecordingLimits,
                                     SequenceRecorder)
+from giwc_planner.recording import sequence_recorder
 from giwc_planner.recording.sequence_recorder import MAX_PENDING, REJECTED_KEY
 import pytest
 from rosbags.rosbag2 import Reader
@@ -317,3 +318,15 @@ def test_a_failed_start_leaves_no_thread(tmp_path):
         with pytest.raises(RecordingError, match='cannot create'):
             SequenceRecorder(str(blocker / 'recordings'))
     assert threading.active_count() == before
+
+
+def test_a_long_flood_of_rejected_inputs_rolls_its_bag(tmp_path, monkeypatch):
+    """The bag of rejected inputs takes new ones for REJECTED_BAG_S, then another opens."""
+    monkeypatch.setattr(sequence_recorder, 'REJECTED_BAG_S', 0.05)
+    with SequenceRecorder(str(tmp_path)) as recorder:
+        first = recorder.write_rejected(DIMS[0], DIMS[1], b'\x00', T0, 'bad_input: magic')
+        assert recorder.write_rejected(DIMS[0], DIMS[1], b'\x01', T0 + 1, 'bad') == first
+        time.sleep(0.1)
+        second = recorder.write_rejected(DIMS[0], DIMS[1], b'\x02', T0 + 2, 'bad')
+        assert second != first and recorder.key is REJECTED_KEY
+    assert [len(rosbags_read(path)) for path in (first, second)] == [2, 1]

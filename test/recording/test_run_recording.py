@@ -16,8 +16,9 @@
 
 import time
 
-from giwc_planner.recording import EXCERPT_TOPIC, RecordingLimits
-from giwc_planner.ros.run_recording import EXCERPT_BURST, EXCERPT_RATE, RunRecording
+from giwc_planner.recording import EXCERPT_TOPIC, InputMessage, RecordingLimits, REJECTED_KEY
+from giwc_planner.ros.run_recording import (EXCERPT_BUDGET, EXCERPT_BURST, EXCERPT_RATE,
+                                            RunRecording)
 from rosbags.rosbag2 import Reader
 
 DIMS = ('/contact_sequence/dims', 'std_msgs/msg/Float64MultiArray')
@@ -47,14 +48,48 @@ def test_the_excerpt_rate_refills(tmp_path):
     """After a pause, a new burst is recorded again."""
     recording = RunRecording(None, str(tmp_path), RecordingLimits(), lambda text: None)
     try:
-        for _ in range(EXCERPT_BURST + 10):
+        begin = time.monotonic()
+        for _ in range(EXCERPT_BURST + 20):
             recording.write_rejected(DIMS[0], DIMS[1], bytes(8), 1, 'bad_input: magic')
-        assert recording.excerpts_dropped >= 9
+        refilled = EXCERPT_RATE * (time.monotonic() - begin)
+        assert recording.excerpts_dropped >= 20 - refilled - 1
         time.sleep(EXCERPT_BURST / EXCERPT_RATE)
         before = recording.excerpts_dropped
         for _ in range(EXCERPT_BURST - 5):
             assert recording.write_rejected(DIMS[0], DIMS[1], bytes(8), 2,
                                             'bad_input: magic') is not None
         assert recording.excerpts_dropped == before
+    finally:
+        recording.close()
+
+
+def test_the_run_records_at_most_its_excerpt_budget(tmp_path):
+    """Past EXCERPT_BUDGET excerpts in a run, rejected inputs are only counted."""
+    recording = RunRecording(None, str(tmp_path), RecordingLimits(), lambda text: None)
+    try:
+        recording.excerpts_recorded = EXCERPT_BUDGET - 3  # as after a long flood
+        written = [recording.write_rejected(DIMS[0], DIMS[1], bytes(8), 1, 'bad_input: x')
+                   for _ in range(10)]
+        assert sum(path is not None for path in written) == 3
+        assert (recording.excerpts_recorded, recording.excerpts_dropped) == (EXCERPT_BUDGET, 7)
+    finally:
+        recording.close()
+
+
+def test_rejected_inputs_do_not_keep_a_sequence_bag_open(tmp_path):
+    """Only records into the bag of rejected inputs count as its activity."""
+    recording = RunRecording(None, str(tmp_path), RecordingLimits(), lambda text: None)
+    try:
+        recording.write_rejected(DIMS[0], DIMS[1], bytes(8), 1, 'bad_input: x')
+        assert recording.key is REJECTED_KEY
+        rejected_activity = recording.last_write_s
+        assert recording.begin(('seq', 1), 'seq', [InputMessage(*DIMS, bytes(8), 2)])
+        time.sleep(0.01)
+        recording.write_rejected(DIMS[0], DIMS[1], bytes(8), 3, 'bad_input: x')
+        assert recording.key == ('seq', 1)
+        assert recording.last_write_s == rejected_activity  # the sequence's bag: not kept
+        # A record keyed to another sequence is not written into this one's bag.
+        assert not recording.write(('seq', 2), '/com_path', 'nav_msgs/msg/Path', b'', 4)
+        assert recording.write(('seq', 1), '/com_path', 'nav_msgs/msg/Path', bytes(28), 4)
     finally:
         recording.close()
