@@ -21,6 +21,7 @@ planning process answers them with :class:`giwc_planner.online.session.OnlineSes
 """
 
 from dataclasses import dataclass, field
+import math
 from typing import Dict, Hashable, Optional
 
 import numpy as np
@@ -66,6 +67,12 @@ class PlanRequest:
     velocity: Optional[np.ndarray] = None
     lead_s: float = 0.0
     carry_max_s: float = 0.0
+
+    def __post_init__(self):
+        """Refuse a carry bound that is negative or not finite."""
+        if not (math.isfinite(self.carry_max_s) and self.carry_max_s >= 0.0):
+            raise ValueError(f'carry_max_s must be a finite time >= 0 [s], got '
+                             f'{self.carry_max_s!r}')
 
 
 @dataclass(eq=False)

@@ -95,3 +95,9 @@ def test_new_settings_accept_the_sequence_again(session):
     reply = session.run(PlanRequest('e', SEQUENCE, STAMP, STAMP + 1.0))
     assert reply.accepted and reply.kind == 'replan'
     session.set_settings(replace(DEFAULTS, horizon=2.0))
+
+
+@pytest.mark.parametrize('carry', [-0.1, float('nan'), float('inf')])
+def test_a_bad_carry_bound_is_refused(carry):
+    with pytest.raises(ValueError, match='carry_max_s'):
+        PlanRequest('x', SEQUENCE, STAMP, STAMP, np.zeros(3), np.zeros(3), carry_max_s=carry)
