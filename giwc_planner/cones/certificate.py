@@ -118,6 +118,8 @@ RELATION_MEMBERS = 8
 #: Fewest such faces for which relations are tried (speed only: fewer do not repay the
 #: relations' fixed cost, about ten FLINT ranks).
 RELATION_FACES = 10
+#: Row pairs compared at once by :func:`_known_inside` (speed only: bounds its memory).
+BLOCK_PAIRS = 1 << 16
 #: Largest distance of two unit generators counted as the same ray (by
 #: :func:`_compute_extreme`, when exactly parallel generators share their smallest face).
 PARALLEL_TOLERANCE = 1e-9
@@ -500,11 +502,27 @@ def _count(words: np.ndarray) -> np.ndarray:
     return np.bitwise_count(words).sum(axis=1, dtype=np.int64)
 
 
-def _count_each(words: np.ndarray, others: np.ndarray) -> np.ndarray:
-    """Return the members common to each row of ``words`` (r, W) and of ``others`` (n, W)."""
-    common = np.bitwise_count(words[:, None, :] & others[None, :, :])
-    return common[:, :, 0].astype(np.int64) if common.shape[2] == 1 \
-        else common.sum(axis=2, dtype=np.int64)
+def _known_inside(words: np.ndarray, known: np.ndarray, size: int
+                  ) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Find, for each packed row of ``words`` (r, W), a row of ``known`` (n, W) sharing ``size``+.
+
+    Returns
+    -------
+    tuple
+        Shape (r,) bool, whether there is one, and shape (r,) int, the first such row.
+        Rows are compared in blocks of at most :data:`BLOCK_PAIRS` pairs (bounded memory).
+
+    """
+    hit = np.zeros(len(words), dtype=bool)
+    which = np.zeros(len(words), dtype=int)
+    step = max(1, BLOCK_PAIRS // max(len(known), 1))
+    for start in range(0, len(words), step):
+        common = np.bitwise_count(words[start:start + step, None, :] & known[None, :, :])
+        inside = common.sum(axis=2, dtype=np.int64) >= size  # (block, n)
+        hit[start:start + step] = inside.any(axis=1)
+        which[start:start + step] = inside.argmax(axis=1)
+    return hit, which
 
 
 def _stable_order(keys: np.ndarray) -> np.ndarray:
@@ -776,11 +794,10 @@ def _intersection_facets(faces: np.ndarray, independent: np.ndarray, group: np.n
     ranked |= by_sibling
     rest = (~ranked).nonzero()[0]
     if len(rest):  # dim - 1 members known independent in any face of the level
-        inside = _count_each(intersections[rest], independent) >= dim - 1  # (r, n)
-        hit = inside.any(axis=1)
+        hit, which = _known_inside(intersections[rest], independent, dim - 1)
         if hit.any():
-            found, which = rest[hit], inside[hit].argmax(axis=1)
-            known[found] = intersections[found] & independent[which]
+            found = rest[hit]
+            known[found] = intersections[found] & independent[which[hit]]
             ranked[found] = True
             rest = rest[~hit]
     # Inside another intersection of the same face: a face of that one, not of rank dim - 1.
