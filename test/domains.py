@@ -33,3 +33,10 @@ def random_domain_id() -> int:
     share = 100 // count
     low = 100 + (index % count) * share
     return random.SystemRandom().randint(low, low + share - 1)
+
+
+def other_domain_id(taken: int) -> int:
+    """Return a domain id of this worker's share other than ``taken`` (a test's own node)."""
+    while (domain := random_domain_id()) == taken:
+        pass
+    return domain

@@ -32,7 +32,7 @@ import time
 from typing import Callable, Dict, Iterable, List, Optional, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray
-from domains import random_domain_id  # noqa: F401 (re-exported for the tests)
+from domains import other_domain_id, random_domain_id  # noqa: F401 (re-exported for the tests)
 from geometry_msgs.msg import PoseArray
 from giwc_planner.formats.encoding import SLOT_STAMP_NANOSEC, SLOT_STAMP_SEC
 from giwc_planner.formats.stamps import split_stamp

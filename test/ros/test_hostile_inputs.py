@@ -40,7 +40,7 @@ from nav_msgs.msg import Odometry
 from overload import pads_sequence
 import psutil
 import pytest
-from ros_harness import (assert_callbacks_quick, connected_client, NodeProcess, random_domain_id,
+from ros_harness import (assert_callbacks_quick, connected_client, NodeProcess, other_domain_id,
                          ros_environment)
 from std_msgs.msg import MultiArrayDimension
 
@@ -287,10 +287,7 @@ def test_counters_make_a_flood_visible(client):
 
 def own_domain() -> int:
     """Return a domain id for a node of its own (not the module node's)."""
-    module_domain = os.environ.get('ROS_DOMAIN_ID')
-    while str(domain := random_domain_id()) == module_domain:
-        pass
-    return domain
+    return other_domain_id(int(os.environ.get('ROS_DOMAIN_ID', '-1')))
 
 
 def write_params(path: Path, line: str) -> Path:

@@ -35,7 +35,7 @@ from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
 from ros_harness import bag_mcap_path, Client, connected_client, NodeProcess, read_bag
-from ros_harness import wait_for_bag
+from ros_harness import other_domain_id, wait_for_bag
 
 MAX_SURFACES = 10
 PAIRING_TIMEOUT_S = 1.0
@@ -347,7 +347,9 @@ def test_infeasible_sequence_fails_and_keeps_previous_plan(client):
 
 def test_sigterm_finalizes_recordings(tmp_path, domain_id):
     """SIGTERM mid-solve ends the node in time and leaves every bag complete and readable."""
-    own_domain = 100 + (domain_id - 100 + 50) % 100
+    # Drawn from this worker's share: an offset from the module's domain could land in the
+    # other worker's, where another module's node then answered this test's sequences.
+    own_domain = other_domain_id(domain_id)
     process = NodeProcess(tmp_path, own_domain)
     term_client = None
     try:
