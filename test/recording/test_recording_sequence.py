@@ -246,27 +246,31 @@ def test_a_failed_background_finish_is_reported_once(tmp_path):
 def test_a_flood_of_new_bags_waits_instead_of_piling_up(tmp_path):
     """While finishing is held up, at most MAX_PENDING retired bags wait; begin then waits."""
     release = threading.Event()
+    released_at = []
+
+    def let_go():
+        released_at.append(time.monotonic())
+        release.set()
+
     with SequenceRecorder(str(tmp_path)) as recorder:
         recorder.begin(0, 'held', inputs(0, T0, T0))
         held = recorder.bag._io.submit(release.wait)  # the first finish cannot complete
-        timer = threading.Timer(0.5, release.set)
+        timer = threading.Timer(1.0, let_go)
         timer.start()
         try:
-            begin = time.monotonic()
-            open_counts, waits = [], []
+            ends, open_counts = [], []
             for key in range(1, MAX_PENDING + 3):
-                start = time.monotonic()
                 recorder.begin(key, f'seq{key}', inputs(key, T0 + key, T0 + key))
-                waits.append(time.monotonic() - start)
+                ends.append(time.monotonic())
                 open_counts.append(len(open_bag_paths()))
         finally:
             timer.cancel()
             release.set()
         held.wait(5.0)
-        # The first MAX_PENDING switches return at once; the next one waited for the held
-        # finish (about 0.5 s), so no more than MAX_PENDING retired bags were ever open.
-        assert max(waits[:MAX_PENDING]) < 0.4, waits
-        assert max(waits[MAX_PENDING:]) >= 0.3 and time.monotonic() - begin >= 0.45, waits
+        # The first MAX_PENDING switches returned before the held finish was let go; the
+        # next one waited for it, so no more than MAX_PENDING retired bags were ever open.
+        assert released_at, 'the switches did not wait for the held finish'
+        assert max(ends[:MAX_PENDING]) < released_at[0] <= ends[MAX_PENDING], ends
         assert max(open_counts) <= MAX_PENDING + 1, open_counts
         recorder.sync()
         assert open_bag_paths() == [recorder.bag.path]
