@@ -209,13 +209,16 @@ class SequenceRecorder:
         return self
 
     def __exit__(self, exc_type, exc_value, traceback) -> None:
-        """Finish the current bag."""
+        """Finish every bag (:meth:`close`)."""
         self.close()
 
     def begin(self, key: Hashable, label: str, inputs: Iterable[InputMessage] = (),
               now_ns: Optional[int] = None) -> bool:
         """
         Make ``key``'s bag the current one; open it and record ``inputs`` when it is new.
+
+        The bag open before (a sequence's or the rejected inputs') is then queued to be
+        finished on the finisher thread; this call does not wait for it.
 
         Parameters
         ----------
