@@ -432,10 +432,8 @@ class SequenceRecorder:
             pending = list(self._pending)  # another thread's sync waits for them too
         for call in pending:
             _wait_or_run(call)
-        waited = {id(call) for call in pending}
         with self._lock:
-            self._pending = [call for call in self._pending
-                             if id(call) not in waited and not _ran(call)]
+            self._drop_done(pending)
         with self._errors_lock:
             error = self._errors.pop(0) if self._errors else None
         if error is not None:  # the others stay for take_errors() or the next sync()
@@ -511,7 +509,7 @@ class SequenceRecorder:
         waits at most its close timeout).
         """
         with self._lock:
-            self._pending = [call for call in self._pending if not _ran(call)]
+            self._drop_done()
             oldest = self._pending[0] if len(self._pending) >= MAX_PENDING else None
         if oldest is not None:
             try:
@@ -526,6 +524,12 @@ class SequenceRecorder:
         with self._lock:
             self._pending.append(call)
         return call
+
+    def _drop_done(self, waited: Iterable[Call] = ()) -> None:
+        """Forget the pending calls that ran, and ``waited`` (call with the lock held)."""
+        waited = {id(call) for call in waited}
+        self._pending = [call for call in self._pending
+                         if id(call) not in waited and not _ran(call)]
 
     def _finish(self, bag: BagRecorder) -> List[str]:
         """Finish ``bag``, then apply retention (on the finisher thread; never raises)."""

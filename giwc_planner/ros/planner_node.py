@@ -747,7 +747,7 @@ class PlannerNode(Node):
             if idle:
                 recording.end(wait=False)  # finished on the recorder's thread
         if recording is not None:
-            recording.report_errors()  # of bags finished in the background since
+            recording.report_errors()  # failures of bags finished in the background
         period = self._values['diagnostics_period']
         if period > 0.0 and now >= self._next_summary:
             self._next_summary = now + period
