@@ -24,7 +24,6 @@ four axes, flat or with a step, side by side or one ahead, through ``compute_giw
 through the cache's canonical frame.
 """
 
-from fractions import Fraction
 import functools
 import itertools
 import math
@@ -53,6 +52,8 @@ from scipy.optimize import linprog, nnls
 DEG = math.pi / 180.0
 #: A ray or wrench is realizable when its unit direction is this close to the true cone.
 REALIZABLE = 1e-7
+#: A unit ray this close to a true generator needs no NNLS (the distance bounds its own).
+NEAR_GENERATOR = 1e-9
 #: Largest value of a true facet over the face form (unit box) that counts as 0: HiGHS's
 #: feasibility tolerance.
 LP_TOLERANCE = 1e-6
@@ -87,32 +88,68 @@ def true_generators(surfaces):
 
 
 def ray_distances(surfaces, rays):
-    """Return the NNLS distance of each unit GIWC ray (columns) to the true cone."""
+    """
+    Return a bound on the distance of each GIWC ray (columns) to the true cone, unit rays.
+
+    A unit ray within :data:`NEAR_GENERATOR` of a true generator is at most that far from
+    the cone (the generator is in it); the others get their NNLS distance.
+    """
     generators = true_generators(surfaces)
-    return np.array([nnls(generators, ray / np.linalg.norm(ray))[1] for ray in rays.T])
+    rays = rays / np.linalg.norm(rays, axis=0)
+    nearest = generators[:, np.argmax(generators.T @ rays, axis=0)]
+    distances = np.linalg.norm(rays - nearest, axis=0)
+    for index in np.flatnonzero(distances > NEAR_GENERATOR):
+        distances[index] = min(distances[index], nnls(generators, rays[:, index])[1])
+    return distances
+
+
+#: Row orders and turns of cddlib's float conversion tried in turn by :func:`extreme_rays`,
+#: cheapest first on the sweep: pycddlib's default order, the same after a fixed random
+#: rotation, then highest index first (19 ms a face form against 5 ms, but consistent on
+#: three in four of the face forms the first two fail on).
+RAY_ATTEMPTS = ((None, 0), (None, 1), (cdd.RowOrderType.MAX_INDEX, 0))
+_TURNS = (np.eye(6), np.linalg.qr(np.random.default_rng(7).normal(size=(6, 6)))[0])
+#: Extreme rays of the face forms met so far (None: no consistent float answer).
+_RAYS = {}
+
+
+def float_rays(faces, row_order=None):
+    """Return the extreme rays (columns; a line as two) of ``{faces w <= 0}`` by float cddlib."""
+    rows = np.hstack([np.zeros((len(faces), 1)), -faces])
+    generators = cdd.copy_generators(cdd.polyhedron_from_matrix(
+        cdd.matrix_from_array(rows, rep_type=cdd.RepType.INEQUALITY), row_order=row_order))
+    array = np.array(generators.array, dtype=float).reshape(-1, faces.shape[1] + 1)
+    lines = array[sorted(generators.lin_set), 1:]
+    return np.vstack([array[array[:, 0] == 0.0, 1:], -lines]).T
 
 
 def extreme_rays(faces):
     """
-    Return the extreme rays of ``{faces w <= 0}`` by cddlib in floating point, or None.
+    Return the unit extreme rays of ``{faces w <= 0}`` by cddlib in floating point, or None.
 
-    cddlib converts the rows, and if its answer is not consistent (a ray violating a face,
-    or rays not spanning R^6) the rows turned by a fixed random rotation; None when
-    all fail: the caller then checks the cone completely with :func:`exact_facets`.
+    cddlib converts the rows in each way of :data:`RAY_ATTEMPTS` until its answer is
+    consistent (every ray satisfies every face, and the rays span R^6); None when none is:
+    the caller then checks the cone completely with :func:`exact_facets`. Answers are kept
+    per face form: the sweep meets each about 2.5 times (the gaps snapped to one flat pair
+    give the same rows).
     """
-    rng = np.random.default_rng(7)
-    turns = [np.eye(6), np.linalg.qr(rng.normal(size=(6, 6)))[0]]
-    for turn in turns:
+    key = (faces.shape, faces.tobytes())
+    if key in _RAYS:
+        return _RAYS[key]
+    _RAYS[key] = None
+    for row_order, turn in RAY_ATTEMPTS:
+        rotation = _TURNS[turn]
         try:
-            rays = turn.T @ compute_span_from_face(faces @ turn.T, 'float')
-        except ConeError:
+            rays = rotation.T @ float_rays(faces @ rotation.T, row_order)
+        except RuntimeError:
             continue
         if rays.shape[1] < 6 or np.linalg.matrix_rank(rays) < 6:
             continue
         rays = rays / np.linalg.norm(rays, axis=0)
         if np.max(faces @ rays) <= 1e-9:
-            return rays
-    return None
+            _RAYS[key] = rays
+            break
+    return _RAYS[key]
 
 
 def facets_outside(faces, facets):
@@ -214,7 +251,7 @@ def exact_facets(surfaces, bits=40):
     rows = [[0] + [int(v) for v in column] for column in integers.T]
     inequalities = cdd.gmp.copy_inequalities(cdd.gmp.polyhedron_from_matrix(
         cdd.gmp.matrix_from_array(rows, rep_type=cdd.RepType.GENERATOR)))
-    return normalize_rows(-np.array([[float(Fraction(v)) for v in row[1:]]
+    return normalize_rows(-np.array([[float(v) for v in row[1:]]
                                      for row in inequalities.array]))
 
 
@@ -411,7 +448,7 @@ def exact_cone(columns):
     inequalities = cdd.gmp.copy_inequalities(cdd.gmp.polyhedron_from_matrix(
         cdd.gmp.matrix_from_array([[0] + column for column in columns],
                                   rep_type=cdd.RepType.GENERATOR)))
-    return span, normalize_rows(-np.array([[float(Fraction(v)) for v in row[1:]]
+    return span, normalize_rows(-np.array([[float(v) for v in row[1:]]
                                            for row in inequalities.array]))
 
 
