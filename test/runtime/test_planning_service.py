@@ -277,7 +277,12 @@ def test_sigint_does_not_reach_the_plan(services, collector):
 
 
 def test_submit_never_blocks_while_a_job_runs(services, collector):
-    """submit() takes well under 1 ms (median) and a few ms at most during a long job."""
+    """
+    submit() takes well under 1 ms (median) during a 1 s job, and never waits for the job.
+
+    The worst call is bounded at 100 ms, ten times below the job it must not wait for: a
+    bound of a few ms failed when the two cores had three busy processes (one time slice).
+    """
     service = _service(services, collector)
     service.submit('sleep', (1.0,))
     time.sleep(0.05)
@@ -288,7 +293,7 @@ def test_submit_never_blocks_while_a_job_runs(services, collector):
         latencies.append(time.perf_counter() - begin)
     median, worst = statistics.median(latencies), max(latencies)
     print(f'submit latency: median {median * 1e6:.1f} us, max {worst * 1e6:.1f} us')
-    assert median < 1e-4 and worst < 5e-3, (median, worst)
+    assert median < 1e-4 and worst < 0.1, (median, worst)
     assert service.wait_idle(5.0)
     assert service.stats().coalesced == 299
 
