@@ -17,6 +17,11 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 export MPLBACKEND=Agg
 export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1} OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
 export MKL_NUM_THREADS=${MKL_NUM_THREADS:-1}
+# Python caches compiled modules (__pycache__, ignored by git) even where the environment
+# says not to: the run starts about a hundred Python processes (nodes, planning processes,
+# the ros2 command line), and each one compiled the package from source again (0.4-0.5 s
+# of CPU for the planning stack), as each pytest worker compiled every test module.
+unset PYTHONDONTWRITEBYTECODE
 cd "$root"
 "$venv/bin/python" -m pytest -q -p no:cacheprovider -n "${GIWC_TEST_WORKERS:-2}" \
     --dist loadfile --no-loadscope-reorder test "$@"
