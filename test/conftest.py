@@ -81,17 +81,18 @@ def ros2cli(ros2_command, colcon_install, domain_id, tmp_path_factory):
     cli.close()
 
 
-#: The longest modules, longest first: wall seconds of a one-process run (2026-12-24, this
-#: machine). Only the order of the run depends on them: pytest-xdist hands each worker the
-#: next module when it is free, and longest-first keeps one long module from trailing.
+#: The longest modules, longest first: wall seconds in a two-worker run (2026-12-24 afternoon,
+#: this machine). Only the order of the run depends on them: pytest-xdist hands each worker
+#: the next module when it is free, and longest-first keeps one long module from trailing.
 LONG_MODULES = {
-    'ros/test_ros2_integration.py': 25.0, 'ros/test_reliability.py': 21.0,
-    'ros/test_hostile_inputs.py': 20.0, 'cones/test_certificate.py': 18.0,
-    'ros/test_node.py': 15.0, 'ros/test_in_the_loop.py': 14.0, 'ros/test_ros2_cli.py': 11.0,
-    'cones/test_giwc.py': 8.0, 'runtime/test_planning_service.py': 6.0,
-    'test_flake8.py': 4.5, 'ros/test_bag_replay.py': 4.5, 'ros/test_colcon.py': 4.0,
-    'tools/test_benchmark.py': 4.0, 'formats/test_fuzz.py': 3.7,
-    'online/test_simulation.py': 3.5, 'tools/test_sim.py': 3.4,
+    'ros/test_ros2_integration.py': 26.0, 'cones/test_certificate.py': 25.0,
+    'ros/test_hostile_inputs.py': 23.0, 'ros/test_reliability.py': 20.0,
+    'ros/test_node.py': 15.0, 'ros/test_in_the_loop.py': 13.0, 'test_planner.py': 11.0,
+    'ros/test_ros2_cli.py': 10.0, 'test_flake8.py': 10.0, 'cones/test_giwc.py': 9.0,
+    'tools/test_benchmark.py': 7.0, 'tools/test_sim.py': 6.0,
+    'runtime/test_planning_service.py': 5.0, 'formats/test_fuzz.py': 5.0,
+    'tools/test_cli.py': 4.5, 'tools/test_plotting.py': 4.5, 'online/test_simulation.py': 4.5,
+    'ros/test_bag_replay.py': 4.0,
 }
 
 
