@@ -103,12 +103,11 @@ def ray_distances(surfaces, rays):
     return distances
 
 
-#: Row orders and turns of cddlib's float conversion tried in turn by :func:`extreme_rays`,
-#: cheapest first on the sweep: pycddlib's default order, the same after a fixed random
-#: rotation, then highest index first (19 ms a face form against 5 ms, but consistent on
-#: three in four of the face forms the first two fail on).
-RAY_ATTEMPTS = ((None, 0), (None, 1), (cdd.RowOrderType.MAX_INDEX, 0))
-_TURNS = (np.eye(6), np.linalg.qr(np.random.default_rng(7).normal(size=(6, 6)))[0])
+#: Row orders of cddlib's float conversion tried in turn by :func:`extreme_rays`, the
+#: cheapest sequence on the sweep: pycddlib's default order, then highest index first, then
+#: lowest (5.5 s of conversions against 7.8 s with the rows turned by a fixed random rotation
+#: second; 17 face forms left to the exact facets instead of 24).
+RAY_ORDERS = (None, cdd.RowOrderType.MAX_INDEX, cdd.RowOrderType.MIN_INDEX)
 #: Extreme rays of the face forms met so far (None: no consistent float answer).
 _RAYS = {}
 
@@ -127,7 +126,7 @@ def extreme_rays(faces):
     """
     Return the unit extreme rays of ``{faces w <= 0}`` by cddlib in floating point, or None.
 
-    cddlib converts the rows in each way of :data:`RAY_ATTEMPTS` until its answer is
+    cddlib converts the rows in each order of :data:`RAY_ORDERS` until its answer is
     consistent (every ray satisfies every face, and the rays span R^6); None when none is:
     the caller then checks the cone completely with :func:`exact_facets`. Answers are kept
     per face form: the sweep meets each about 2.5 times (the gaps snapped to one flat pair
@@ -137,10 +136,9 @@ def extreme_rays(faces):
     if key in _RAYS:
         return _RAYS[key]
     _RAYS[key] = None
-    for row_order, turn in RAY_ATTEMPTS:
-        rotation = _TURNS[turn]
+    for row_order in RAY_ORDERS:
         try:
-            rays = rotation.T @ float_rays(faces @ rotation.T, row_order)
+            rays = float_rays(faces, row_order)
         except RuntimeError:
             continue
         if rays.shape[1] < 6 or np.linalg.matrix_rank(rays) < 6:
