@@ -135,12 +135,18 @@ class McapFile:
             raise self._error('cannot write to', error) from error
         self._track(MESSAGE_RECORD_OVERHEAD + len(data))
 
-    def flush(self) -> None:
-        """Write the chunk in progress and push the file to disk (fsync)."""
+    def flush(self, sync: bool = True) -> None:
+        """
+        Write the chunk in progress to the file; with ``sync``, push the file to disk (fsync).
+
+        Without ``sync`` the data is with the operating system: it survives the process
+        (``kill -9``), not a power loss.
+        """
         try:
             self._writer.flush()
             self._stream.flush()
-            os.fsync(self._stream.fileno())
+            if sync:
+                os.fsync(self._stream.fileno())
         except OSError as error:
             raise self._error('cannot flush', error) from error
         self._position, self._pending = self._stream.tell(), 0

@@ -430,9 +430,15 @@ class BagRecorder:
         self._run(self._append, record, bytes(data), log_time_ns, publish_time_ns,
                   sequence % SEQUENCE_MODULUS)
 
-    def flush(self) -> None:
+    def flush(self, sync: bool = True) -> None:
         """
         Finish the chunk in progress and push the file to disk (fsync).
+
+        Parameters
+        ----------
+        sync : bool
+            False: write the chunk to the file but skip the fsync (it then survives the
+            process, not a power loss).
 
         Raises
         ------
@@ -440,7 +446,7 @@ class BagRecorder:
             Closed recorder or a failed write.
 
         """
-        self._run(lambda: self._file.flush())
+        self._run(lambda: self._file.flush(sync))
 
     def close(self, timeout_s: float = CLOSE_TIMEOUT_S) -> bool:
         """

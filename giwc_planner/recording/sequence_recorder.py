@@ -63,8 +63,8 @@ class _RejectedKey:
 #: :attr:`SequenceRecorder.key` while the open bag holds only rejected inputs.
 REJECTED_KEY = _RejectedKey()
 
-#: Longest time a bag of rejected inputs takes new ones [s] (a crash loses at most its
-#: unwritten chunk; the next rejected input opens a new bag).
+#: Longest time a bag of rejected inputs takes new ones [s] (the next rejected input opens a
+#: new bag, so a long flood leaves bags that retention can remove by age).
 REJECTED_BAG_S = 60.0
 
 #: Finisher calls (a bag's finish, a retention pass) that may wait at once before a new one
@@ -378,6 +378,11 @@ class SequenceRecorder:
             for topic, type_name, data, log_time_ns in items:
                 self._bag.write_rejected(topic, type_name, data, log_time_ns, reason,
                                          stamp_ns)
+            # Their chunk goes to the file at once (no fsync): a crash (kill -9) then loses
+            # none of them. No status flushes a bag of rejected inputs, and a chunk of
+            # excerpts, at their size and rate (ros.run_recording.EXCERPT_RATE), would take
+            # minutes to fill.
+            self._bag.flush(sync=False)
             self._after_write()
             return self._bag.path
 

@@ -25,6 +25,7 @@ from giwc_planner.recording import (EXCERPT_TOPIC, InputMessage, LATCHED_QOS,
                                     open_bag_paths, RecordingError, RecordingLimits,
                                     SequenceRecorder)
 from giwc_planner.recording import sequence_recorder
+from giwc_planner.recording.bag_repair import repair_bag
 from giwc_planner.recording.sequence_recorder import MAX_PENDING, REJECTED_KEY
 import pytest
 from rosbags.rosbag2 import Reader
@@ -187,6 +188,31 @@ def test_a_flood_of_rejected_inputs_fills_one_bag(tmp_path):
     assert len(rosbags_read(rejected)) == 500
     topics = [topic for topic, _, _, _ in rosbags_read(following)]
     assert topics == [POSES[0], DIMS[0], EXCERPT_TOPIC]
+
+
+def test_rejected_inputs_are_on_disk_as_they_come(tmp_path):
+    """
+    A crash loses no rejected input: each is in the file before the write returns.
+
+    The open bag's file is copied as a ``kill -9`` would leave it (no summary) and repaired;
+    every excerpt written so far is in the repaired bag, in a sequence's bag too.
+    """
+    with SequenceRecorder(str(tmp_path / 'rec')) as recorder:
+        for k in range(3):
+            recorder.write_rejected(DIMS[0], DIMS[1], bytes([k]) * 40, T0 + k * MS,
+                                    'bad_input: magic')
+        rejected = recorder.bag.path
+        assert recorder.begin(1, 'seq', inputs(1, T0 + 10 * MS, T0 + 10 * MS))
+        recorder.write_rejected(DIMS[0], DIMS[1], b'\x00' * 40, T0 + 11 * MS, 'bad_input: mu')
+        sequence = recorder.bag.path
+        recorder.sync()  # the rejected bag is finished; the sequence's is still open
+        cut = tmp_path / 'cut'
+        shutil.copytree(sequence, cut)  # what kill -9 leaves of the open bag
+    assert len(rosbags_read(rejected)) == 3
+    repaired = tmp_path / 'repaired'
+    count = repair_bag(str(cut), str(repaired))
+    topics = [topic for topic, _, _, _ in rosbags_read(str(repaired))]
+    assert count == 3 and topics == [POSES[0], DIMS[0], EXCERPT_TOPIC], topics
 
 
 def test_begin_returns_before_the_previous_bag_is_finished(tmp_path):
