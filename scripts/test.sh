@@ -5,9 +5,10 @@
 # random ROS_DOMAIN_ID. The tests of the `ros2` command line (test/ros/test_ros2_cli.py)
 # are skipped, with the reason, where setup_env.sh found neither the ros2cli wheels nor a
 # `ros2` on PATH (GIWC_REQUIRE_ROS2CLI=1 fails them instead, as in CI).
-# The tests run on GIWC_TEST_WORKERS pytest-xdist workers (default 2, this machine's
-# cores; 0 runs them in this process), one test module per worker at a time, the longest
-# modules first (test/conftest.py); BLAS stays single-threaded, as in the planning process.
+# The tests run on GIWC_TEST_WORKERS pytest-xdist workers (default: the machine's cores plus
+# one, since the ROS modules spend much of their time waiting on discovery and real time; 0
+# runs them in this process), one test module per worker at a time, the longest modules
+# first (test/conftest.py); BLAS stays single-threaded, as in the planning process.
 # Usage: bash scripts/test.sh [pytest options...]
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -23,5 +24,6 @@ export MKL_NUM_THREADS=${MKL_NUM_THREADS:-1}
 # of CPU for the planning stack), as each pytest worker compiled every test module.
 unset PYTHONDONTWRITEBYTECODE
 cd "$root"
-"$venv/bin/python" -m pytest -q -p no:cacheprovider -n "${GIWC_TEST_WORKERS:-2}" \
+workers=${GIWC_TEST_WORKERS:-$(( $(nproc) + 1 ))}
+"$venv/bin/python" -m pytest -q -p no:cacheprovider -n "$workers" \
     --dist loadfile --no-loadscope-reorder test "$@"
