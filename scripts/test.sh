@@ -5,9 +5,9 @@
 # random ROS_DOMAIN_ID. The tests of the `ros2` command line (test/ros/test_ros2_cli.py)
 # are skipped, with the reason, where setup_env.sh found neither the ros2cli wheels nor a
 # `ros2` on PATH (GIWC_REQUIRE_ROS2CLI=1 fails them instead, as in CI).
-# The tests run on GIWC_TEST_WORKERS pytest-xdist workers (default: the machine's cores plus
-# one, since the ROS modules spend much of their time waiting on discovery and real time; 0
-# runs them in this process), one test module per worker at a time, the longest modules
+# The tests run on GIWC_TEST_WORKERS pytest-xdist workers (default: two per core, at most
+# eight, since the ROS modules spend much of their time waiting on discovery and real time;
+# 0 runs them in this process), one test module per worker at a time, the longest modules
 # first (test/conftest.py); BLAS stays single-threaded, as in the planning process.
 # Usage: bash scripts/test.sh [pytest options...]
 set -euo pipefail
@@ -24,6 +24,7 @@ export MKL_NUM_THREADS=${MKL_NUM_THREADS:-1}
 # of CPU for the planning stack), as each pytest worker compiled every test module.
 unset PYTHONDONTWRITEBYTECODE
 cd "$root"
-workers=${GIWC_TEST_WORKERS:-$(( $(nproc) + 1 ))}
+cores=$(nproc)
+workers=${GIWC_TEST_WORKERS:-$(( 2 * cores < 8 ? 2 * cores : 8 ))}
 "$venv/bin/python" -m pytest -q -p no:cacheprovider -n "$workers" \
     --dist loadfile --no-loadscope-reorder test "$@"
