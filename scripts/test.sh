@@ -24,7 +24,8 @@ export MKL_NUM_THREADS=${MKL_NUM_THREADS:-1}
 # of CPU for the planning stack), as each pytest worker compiled every test module.
 unset PYTHONDONTWRITEBYTECODE
 cd "$root"
-cores=$(nproc)
+# GNU nproc reports OMP_NUM_THREADS (set to 1 above) instead of the cores: leave it out.
+cores=$(env -u OMP_NUM_THREADS -u OMP_THREAD_LIMIT nproc)
 workers=${GIWC_TEST_WORKERS:-$(( 2 * cores < 8 ? 2 * cores : 8 ))}
 "$venv/bin/python" -m pytest -q -p no:cacheprovider -n "$workers" \
     --dist loadfile --no-loadscope-reorder test "$@"
