@@ -146,7 +146,8 @@ def compute_face_from_span(generators: np.ndarray, arithmetic: str = 'float',
     return faces[np.any(faces != 0.0, axis=1)]
 
 
-def compute_span_from_face(faces: np.ndarray, arithmetic: str = 'float') -> np.ndarray:
+def compute_span_from_face(faces: np.ndarray, arithmetic: str = 'float',
+                           row_order: Optional[cdd.RowOrderType] = None) -> np.ndarray:
     """
     Compute generators of the cone ``{x : faces @ x <= 0}``.
 
@@ -156,6 +157,9 @@ def compute_span_from_face(faces: np.ndarray, arithmetic: str = 'float') -> np.n
         Shape (m, n).
     arithmetic : str
         ``'float'`` or ``'exact'`` (exact converts each float to its exact rational).
+    row_order : cdd.RowOrderType, optional
+        Order in which cddlib inserts the rows (default: cddlib's, lexicographic); as
+        for :func:`compute_face_from_span`.
 
     Returns
     -------
@@ -173,7 +177,8 @@ def compute_span_from_face(faces: np.ndarray, arithmetic: str = 'float') -> np.n
         rows = [[0] + [Fraction(-float(v)) for v in row] for row in faces]
     else:
         rows = np.hstack([np.zeros((m, 1)), -faces])
-    generators = _convert(rows, cdd.RepType.INEQUALITY, arithmetic, f'a {m}x{n} face form')
+    generators = _convert(rows, cdd.RepType.INEQUALITY, arithmetic, f'a {m}x{n} face form',
+                          row_order)
     return _rows_to_vectors(generators, rays_only=True).reshape(-1, n).T
 
 

@@ -112,16 +112,6 @@ RAY_ORDERS = (None, cdd.RowOrderType.MAX_INDEX, cdd.RowOrderType.MIN_INDEX)
 _RAYS = {}
 
 
-def float_rays(faces, row_order=None):
-    """Return the extreme rays (columns; a line as two) of ``{faces w <= 0}`` by float cddlib."""
-    rows = np.hstack([np.zeros((len(faces), 1)), -faces])
-    generators = cdd.copy_generators(cdd.polyhedron_from_matrix(
-        cdd.matrix_from_array(rows, rep_type=cdd.RepType.INEQUALITY), row_order=row_order))
-    array = np.array(generators.array, dtype=float).reshape(-1, faces.shape[1] + 1)
-    lines = array[sorted(generators.lin_set), 1:]
-    return np.vstack([array[array[:, 0] == 0.0, 1:], -lines]).T
-
-
 def extreme_rays(faces):
     """
     Return the unit extreme rays of ``{faces w <= 0}`` by cddlib in floating point, or None.
@@ -138,8 +128,8 @@ def extreme_rays(faces):
     _RAYS[key] = None
     for row_order in RAY_ORDERS:
         try:
-            rays = float_rays(faces, row_order)
-        except RuntimeError:
+            rays = compute_span_from_face(faces, 'float', row_order)
+        except ConeError:
             continue
         if rays.shape[1] < 6 or np.linalg.matrix_rank(rays) < 6:
             continue
