@@ -101,7 +101,7 @@ def parse_counts(output: str) -> dict:
 
 
 def run_suite(tree: Path, log: Path) -> dict:
-    """Run one commit's suite in its worktree; return wall, CPU, exit status and counts."""
+    """Run one commit's suite in its worktree; return wall, CPU, exit status, counts, tail."""
     runner = write_runner(tree)
     env = dict(os.environ, GIWC_VENV=sys.prefix, GIWC_REQUIRE_ROS2CLI='1',
                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
@@ -116,8 +116,9 @@ def run_suite(tree: Path, log: Path) -> dict:
         except subprocess.TimeoutExpired:
             code = None
     wall, cpu = time.perf_counter() - wall0, children_cpu_s() - cpu0
-    return {'wall_s': wall, 'cpu_s': cpu, 'exit_code': code,
-            'counts': parse_counts(log.read_text(errors='replace')), 'log': str(log)}
+    output = log.read_text(errors='replace')
+    return {'wall_s': wall, 'cpu_s': cpu, 'exit_code': code, 'counts': parse_counts(output),
+            'log_tail': output.splitlines()[-3:]}
 
 
 def main(argv=None) -> int:
@@ -142,7 +143,6 @@ def main(argv=None) -> int:
                     log = Path(scratch) / f'{commit[:12]}_{round_index}.log'
                     result = run_suite(trees[commit], log)
                     result.update(rev=rev, commit=commit, round=round_index)
-                    result['log_tail'] = log.read_text(errors='replace').splitlines()[-3:]
                     runs.append(result)
                     counts = ', '.join(f'{v} {k}' for k, v in result['counts'].items())
                     print(f'{rev:>10} round {round_index}: {result["wall_s"]:7.1f} s wall, '
@@ -167,8 +167,6 @@ def main(argv=None) -> int:
         row['head_wall_ratio'] = ratio
         print(f'{rev:>10} {commit[:12]:>12} {row["tests"]:>6} {row["median_wall_s"]:8.1f} '
               f'{row["median_cpu_s"]:8.1f} {ratio:10.2f}')
-    for run in runs:
-        run.pop('log')  # in the scratch directory, gone with it
     write_report(args.out, {**build_machine_header(), 'head': head, 'rounds': args.rounds,
                             'summary': summary, 'runs': runs})
     return 0
