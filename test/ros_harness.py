@@ -25,6 +25,7 @@ contact-sequence bag (``test/data/<scenario>/``), optionally re-stamped.
 from contextlib import contextmanager
 import os
 from pathlib import Path
+import re
 import signal
 import subprocess
 import sys
@@ -218,6 +219,19 @@ class NodeProcess:
             return self.log_path.read_text(errors='replace')
         except OSError:
             return ''
+
+    def wait_for_log(self, pattern: str, timeout_s: float = 60.0) -> bool:
+        """Wait until the log matches the regular expression ``pattern``; True if it did."""
+        deadline = time.monotonic() + timeout_s
+        while not re.search(pattern, self.log_text()):
+            if time.monotonic() > deadline or not self.is_running():
+                return bool(re.search(pattern, self.log_text()))
+            time.sleep(0.05)
+        return True
+
+    def wait_planning_ready(self, timeout_s: float = 60.0) -> bool:
+        """Wait for the node's log line of a planning process ready to plan."""
+        return self.wait_for_log(r'planning process \d+ ready', timeout_s)
 
     def run_directories(self, prefix: str = '') -> List[Path]:
         """Return the bag directories under ``record_dir`` whose names start with ``prefix``."""

@@ -185,6 +185,7 @@ class PlannerNode(Node):
         self._outstanding = 0
         self._last_activity = time.monotonic()
         self._markers_at = -math.inf
+        self._ready_pid: Optional[int] = None  # the planning process last logged as ready
 
         overrides = QoSOverridingOptions.with_default_policies()
         self._outputs = {
@@ -727,6 +728,11 @@ class PlannerNode(Node):
     @timed('housekeeping')
     def _housekeeping(self):
         now_ns = self._now_ns()
+        ready = self._service.ready_process()
+        if ready is not None and ready[0] != self._ready_pid:
+            self._ready_pid = ready[0]
+            self.get_logger().info(f'planning process {ready[0]} ready: its start-up took '
+                                   f'{ready[1]:.2f} s (interpreter, imports, planner)')
         dropped = self._pairer.expire(now_ns * 1e-9)
         for kind, stamp_ns in dropped[:EXPIRED_REPORTS]:
             partner = 'dims' if kind == 'poses' else 'poses'

@@ -382,6 +382,18 @@ class PlanningService:
                 lambda: self._stopping or (self._child is not None and self._child.ready),
                 timeout) and not self._stopping
 
+    def ready_process(self) -> Optional[Tuple[int, float]]:
+        """
+        Return (pid, start-up time [s]) of the current process once ready, else None.
+
+        Reads no ``/proc`` file (unlike :meth:`stats`): cheap enough for a 10 Hz timer.
+        """
+        with self._lock:
+            child = self._child
+            if child is None or not child.ready:
+                return None
+            return child.pid, child.startup_s
+
     def wait_idle(self, timeout: float) -> bool:
         """Wait until every submitted job has been reported [s]; return True if so."""
         with self._changed:

@@ -200,6 +200,8 @@ def test_an_idle_process_that_dies_is_replaced(services, collector):
     """An idle process killed with SIGKILL is replaced at once; no job fails."""
     service = _service(services, collector)
     pid = service.stats().child_pid
+    ready_pid, startup_s = service.ready_process()
+    assert ready_pid == pid and 0.0 < startup_s < 10.0
     os.kill(pid, signal.SIGKILL)
     deadline = time.monotonic() + 5.0
     while service.stats().child_pid in (None, pid) and time.monotonic() < deadline:
@@ -207,6 +209,7 @@ def test_an_idle_process_that_dies_is_replaced(services, collector):
     assert service.wait_ready(5.0)
     stats = service.stats()
     assert stats.child_pid != pid and stats.restarts == 1 and stats.failed == 0
+    assert service.ready_process()[0] == stats.child_pid
     assert is_reaped(pid)
     assert collector.wait(service.submit('echo', (1,))).ok
 
