@@ -28,10 +28,11 @@ from ..lazy import lazy_exports
 #: Public name -> its submodule, imported on first use (PEP 562): the node imports
 #: :mod:`.requests` without loading the re-planner (and CasADi).
 _EXPORTS = {'OnlinePlanner': '.replanner', 'Track': '.replanner',
-            'compute_start_step': '.timing', 'propagate_state': '.timing',
-            'shift_sequence': '.timing'}
+            'carry_state': '.timing', 'compute_start_step': '.timing',
+            'propagate_state': '.timing', 'shift_sequence': '.timing'}
 
 __all__ = [
+    'carry_state',
     'compute_start_step',
     'OnlinePlanner',
     'propagate_state',

@@ -77,7 +77,7 @@ from typing import Dict, Optional
 
 import numpy as np
 
-from .timing import compute_start_step, propagate_state
+from .timing import carry_state, compute_start_step
 from .window import (build_step_index, compose_warm_start, make_window_schedule,
                      make_window_sequence, relax_start_band, set_window_terminal,
                      SolvedWindow, StepIndex)
@@ -85,7 +85,7 @@ from ..cones.span_pruning import compute_redundant_generators
 from ..cones.wrench_cone import compute_surface_to_world
 from ..exceptions import ContactError, GiwcPlannerError, OcpFailed
 from ..geometry.schedule import (ContactSequence, shrink_sequence, stance_surfaces,
-                                 StanceSchedule, TIME_TOLERANCE)
+                                 StanceSchedule)
 from ..ocp.data import build_ocp_data
 from ..ocp.formulations import SpanFormulation
 from ..ocp.solve import compute_margins, extract_trajectory, solve_ocp
@@ -410,10 +410,8 @@ class OnlinePlanner:
             raise OcpFailed(f'too late to re-plan: {now_s - self._stamp_s:.3f} s after the '
                             'stamp only the last step is left, and the state at its start '
                             'fixes where it ends (explicit Euler)', 'too_late')
-        ahead = step * dt - (now_s - self._stamp_s)
-        if ahead > TIME_TOLERANCE:
-            position, velocity = propagate_state(position, velocity,
-                                                 self.executed_acceleration(step - 1), ahead)
+        position, velocity = carry_state(position, velocity, now_s - self._stamp_s, step, dt,
+                                         self.executed_acceleration)
         window = self.window_steps()
         full = self.num_steps
         if window >= full:

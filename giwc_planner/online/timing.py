@@ -25,10 +25,11 @@ after** ``now`` (rounded up):
     \tau = k\,dt - e \in [0, dt)
 
 with ``epsilon dt`` = :data:`~giwc_planner.geometry.schedule.TIME_TOLERANCE` (a re-plan
-within 1 us of a grid time starts there). The measured state is carried over ``tau`` by
-exact integration of the acceleration the robot is executing meanwhile (the last plan's,
-:func:`propagate_state`), so step 0 of the new plan is a state the robot is going to be in,
-at a time it has not reached yet: the robot hands over from the old plan to the new one on
+within 1 us of a grid time starts there). The measured state is carried to ``k dt`` by
+exact integration of the acceleration the robot is executing meanwhile, step by step (the
+plan governing each step, :func:`carry_state`: with a lead or a late measurement the carry
+crosses grid times), so step 0 of the new plan is a state the robot is going to be in, at a
+time it has not reached yet: the robot hands over from the old plan to the new one on
 the grid, and every plan's first step has one constant acceleration over one full ``dt``,
 which is what the planner's contact constraint (sampled on the grid) is about. Rounding
 down instead would start the plan in the past, from a state the robot was not in then.
@@ -39,7 +40,7 @@ stance), and the result is validated as any sequence is.
 """
 
 import math
-from typing import Optional, Tuple
+from typing import Callable, Optional, Tuple
 
 import numpy as np
 
@@ -96,6 +97,49 @@ def propagate_state(position: np.ndarray, velocity: np.ndarray, acceleration: np
     tau = float(duration_s)
     return (position + tau * velocity + 0.5 * tau * tau * acceleration,
             velocity + tau * acceleration)
+
+
+def carry_state(position: np.ndarray, velocity: np.ndarray, elapsed_s: float, step: int,
+                dt: float, acceleration_of: Callable[[int], np.ndarray]
+                ) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Carry a state measured ``elapsed_s`` after the stamp to grid time ``step dt``.
+
+    Integrated exactly, one grid interval at a time: over step ``j`` (``[j dt, (j + 1) dt)``)
+    the acceleration is ``acceleration_of(j)``, the one the robot executes then. A state
+    measured a step or more before ``step dt`` (a late measurement, a long lead) so crosses
+    every step between with that step's acceleration, not the last one's.
+
+    Parameters
+    ----------
+    position, velocity : np.ndarray
+        Shape (3,), the measured CoM position [m] and velocity [m/s].
+    elapsed_s : float
+        Time of the measurement since the stamp [s], at most ``step dt`` (negative: before
+        the stamp).
+    step : int
+        The grid step to carry to.
+    dt : float
+        Grid step [s].
+    acceleration_of : callable
+        ``acceleration_of(j) -> np.ndarray`` of shape (3,) [m/s^2], for every step ``j`` from
+        ``floor(elapsed_s / dt)`` to ``step - 1``.
+
+    Returns
+    -------
+    tuple of np.ndarray
+        The position [m] and velocity [m/s] at ``step dt``.
+
+    """
+    end_s = step * dt
+    time_s = float(elapsed_s)
+    j = int(math.floor(time_s / dt + TIME_TOLERANCE / dt))
+    while end_s - time_s > TIME_TOLERANCE:
+        until_s = min((j + 1) * dt, end_s)
+        position, velocity = propagate_state(position, velocity, acceleration_of(j),
+                                             until_s - time_s)
+        time_s, j = until_s, j + 1
+    return position, velocity
 
 
 def shift_sequence(sequence: ContactSequence, elapsed_s: float,

@@ -87,6 +87,23 @@ def test_replan_between_grid_points_starts_at_the_next_one(receding):
     assert check_on_true_contacts(plan, WALK.sequence).passed
 
 
+def test_a_lead_past_a_grid_point_carries_each_step_with_its_own_acceleration():
+    """From 1.23 s with a 0.1 s lead: start at 1.4 s, 0.07 s carried on step 12, 0.1 s on 13."""
+    online = OnlinePlanner(SETTINGS)
+    reference = online.accept(WALK.sequence, STAMP)
+    position = reference.positions[12] + np.array([0.004, -0.003, 0.002])
+    velocity = reference.velocities[12]
+    plan = online.replan(STAMP + 1.23, position, velocity, lead_s=0.1)
+    assert plan.start_time_s == pytest.approx(1.4, abs=1e-12)
+    a12, a13 = reference.accelerations[12], reference.accelerations[13]
+    assert np.linalg.norm(a12 - a13) > 1e-3  # one acceleration for both would be off
+    p = position + 0.07 * velocity + 0.5 * 0.07 ** 2 * a12
+    v = velocity + 0.07 * a12
+    np.testing.assert_allclose(plan.positions[0], p + 0.1 * v + 0.5 * 0.1 ** 2 * a13,
+                               atol=1e-9)
+    np.testing.assert_allclose(plan.velocities[0], v + 0.1 * a13, atol=1e-9)
+
+
 def test_replan_on_a_grid_point_starts_there(receding):
     """A re-plan within 1 us of a grid time starts at it, from the measured state."""
     online, reference = receding

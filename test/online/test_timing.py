@@ -16,7 +16,8 @@
 
 from giwc_planner.exceptions import ContactError
 from giwc_planner.geometry.schedule import compute_stance_schedule
-from giwc_planner.online.timing import compute_start_step, propagate_state, shift_sequence
+from giwc_planner.online.timing import (carry_state, compute_start_step, propagate_state,
+                                        shift_sequence)
 from giwc_planner.online.walks import make_walk
 import numpy as np
 import pytest
@@ -49,6 +50,39 @@ def test_propagation_integrates_a_constant_acceleration_exactly():
         w = w + step * a
     np.testing.assert_allclose(position, q, atol=1e-12)
     np.testing.assert_allclose(velocity, w, atol=1e-12)
+
+
+def test_carry_crosses_each_step_with_its_own_acceleration():
+    """From 0.13 s before step 5 (dt 0.1): 0.03 s of step 3's, then 0.1 s of step 4's."""
+    p, v = np.array([0.1, -0.2, 0.7]), np.array([0.3, 0.0, -0.1])
+    accelerations = {3: np.array([1.0, 0.0, 0.0]), 4: np.array([0.0, -2.0, 0.5])}
+    asked = []
+
+    def acceleration_of(j):
+        asked.append(j)
+        return accelerations[j]
+
+    position, velocity = carry_state(p, v, 0.37, 5, 0.1, acceleration_of)
+    assert asked == [3, 4]
+    q, w = propagate_state(p, v, accelerations[3], 0.03)
+    q, w = propagate_state(q, w, accelerations[4], 0.1)
+    np.testing.assert_allclose(position, q, atol=1e-15)
+    np.testing.assert_allclose(velocity, w, atol=1e-15)
+    # Within one step it is the single propagation; on the grid it is the state itself.
+    one = carry_state(p, v, 0.46, 5, 0.1, acceleration_of)
+    np.testing.assert_allclose(one[0], propagate_state(p, v, accelerations[4], 0.04)[0],
+                               atol=1e-15)
+    asked.clear()
+    same = carry_state(p, v, 0.5 - 1e-9, 5, 0.1, acceleration_of)
+    assert asked == [] and np.array_equal(same[0], p)
+
+
+def test_carry_from_before_the_stamp_uses_what_the_robot_does_then():
+    """A state 0.05 s before the stamp crosses step -1 with the acceleration asked for it."""
+    p, v = np.zeros(3), np.array([0.2, 0.0, 0.0])
+    position, velocity = carry_state(p, v, -0.05, 0, 0.1, lambda j: np.zeros(3))
+    np.testing.assert_allclose(position, [0.01, 0.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(velocity, v)
 
 
 def test_shifted_sequence_drops_finished_contacts_and_keeps_the_stance():
