@@ -24,8 +24,8 @@ exactly, and publishes its state on ``com_state`` (``nav_msgs/Odometry``, best e
 100 Hz stamped with the time it holds for. ``--push T,VX,VY,VZ`` adds a velocity jump at
 ``T`` s after the stamp (on a grid time). Before the stamp and after the last plan it stands
 still. At the end it writes what it did as JSON: the sequence stamp, the executed intervals
-(start time, position, velocity, acceleration, governing plan) and the first state of
-every plan received.
+(start time, position, velocity, acceleration, governing plan: stamp and arrival index) and
+the first state and arrival time of every plan received.
 """
 
 import argparse
@@ -70,10 +70,12 @@ def main(argv=None) -> int:
 
     rclpy.init()
     node = rclpy.create_node('robot_sim')
-    plans = []  # (stamp_ns, arrays), in arrival order
+    plans = []  # (stamp_ns, arrays, arrival time on the ROS clock [ns]), in arrival order
+    clock = node.get_clock()
     node.create_subscription(
         MultiDOFJointTrajectory, 'com_trajectory',
-        lambda m: plans.append((stamp_to_ns(m.header.stamp), trajectory_to_arrays(m))),
+        lambda m: plans.append((stamp_to_ns(m.header.stamp), trajectory_to_arrays(m),
+                                clock.now().nanoseconds)),
         topic_profile('com_trajectory'))
     poses_pub = node.create_publisher(PoseArray, 'contact_sequence',
                                       topic_profile('contact_sequence'))
@@ -92,7 +94,6 @@ def main(argv=None) -> int:
     for _ in range(10):
         executor.spin_once(timeout_sec=0.05)
 
-    clock = node.get_clock()
     stamp_ns = clock.now().nanoseconds + int(args.start_delay * 1e9)
     stamp_ns -= stamp_ns % 1_000_000  # a round millisecond
     poses, dims = encode_sequence_messages(sequence, stamp_ns, 'world')
@@ -104,7 +105,7 @@ def main(argv=None) -> int:
     end_s = sequence.duration + args.settle
     intervals, seen = [], 0
     firsts = []
-    governing = None  # (stamp_ns, arrays, step offset) of the current interval
+    governing = None  # (stamp_ns, arrival index) of the plan governing the current interval
     acceleration = np.zeros(3)
     j = int(math.floor((clock.now().nanoseconds - stamp_ns) * 1e-9 / sub))
 
@@ -126,9 +127,10 @@ def main(argv=None) -> int:
             executor.spin_once(timeout_sec=max(0.0, min(0.002, (t_ns - clock.now().nanoseconds)
                                                         * 1e-9)))
         while seen < len(plans):
-            plan_stamp, arrays = plans[seen]
+            plan_stamp, arrays, arrived_ns = plans[seen]
             firsts.append({'stamp_ns': plan_stamp, 'position': arrays['positions'][0].tolist(),
-                           'velocity': arrays['velocities'][0].tolist()})
+                           'velocity': arrays['velocities'][0].tolist(),
+                           'arrived_ns': arrived_ns})
             seen += 1
         if j in pushes:
             velocity = velocity + pushes[j]
@@ -136,17 +138,19 @@ def main(argv=None) -> int:
         if j >= 0 and j % SUBSTEPS == 0:  # a grid interval begins: pick its plan
             k = j // SUBSTEPS
             governing, acceleration = None, np.zeros(3)
-            for plan_stamp, arrays in reversed(plans):
+            for index in range(len(plans) - 1, -1, -1):
+                plan_stamp, arrays, _ = plans[index]
                 offset = (plan_stamp - stamp_ns) / (dt * 1e9)
                 step = k - int(round(offset))
                 if 0 <= step < len(arrays['times']) - 1 and abs(offset - round(offset)) < 1e-6:
-                    governing = (plan_stamp, step)
+                    governing = (plan_stamp, index)
                     acceleration = arrays['accelerations'][step]
                     break
             intervals.append({'k': k, 'position': position.tolist(),
                               'velocity': velocity.tolist(),
                               'acceleration': acceleration.tolist(),
-                              'plan_stamp_ns': governing[0] if governing else None})
+                              'plan_stamp_ns': governing[0] if governing else None,
+                              'plan_index': governing[1] if governing else None})
         if j >= 0:
             position = position + sub * velocity + 0.5 * sub * sub * acceleration
             velocity = velocity + sub * acceleration

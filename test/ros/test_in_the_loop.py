@@ -16,13 +16,15 @@
 The node in the loop, over real DDS: a simulated robot follows its re-plans and is pushed.
 
 ``planner_node`` runs with periodic re-planning at 50 Hz in receding-horizon mode (2 s
-window); ``robot_process.py`` (its own process) publishes flat_straight stamped 1.5 s
-ahead, streams its CoM state at 100 Hz, executes the governing plan of every 0.1 s
-interval exactly and is pushed sideways once. The test checks, from the robot's record and
-the node's statuses: absolute, grid-aligned plan stamps; plans that start at the state the
-robot is in at their start; the goal reached at rest; every executed interval realizable by
-the independent contact-force check (:mod:`giwc_planner.verify.contact_forces`, on the true
-contacts, not the planner's cones).
+window, ``cop_margin`` 0.01 m); ``robot_process.py`` (its own process) publishes
+flat_straight stamped 1.5 s ahead, once the node's planning process is ready, streams its
+CoM state at 100 Hz, executes the governing plan of every 0.1 s interval exactly and is
+pushed sideways once. The test checks, from the robot's record and the node's statuses:
+absolute, grid-aligned plan stamps; plans that start at the state the robot is in at their
+start (where the plans the node carried the state along reached the robot in time); the
+goal reached at rest; every executed interval realizable by the independent contact-force
+check (:mod:`giwc_planner.verify.contact_forces`, on the true contacts, not the planner's
+cones).
 """
 
 import json
@@ -53,10 +55,15 @@ def loop_run(tmp_path_factory):
     """Run the node and the robot once; return (robot record, node log text, node)."""
     work = tmp_path_factory.mktemp('in_the_loop')
     domain = random_domain_id()
+    # cop_margin as the README recommends in the loop: a plan that reaches the robot late
+    # (a busy CPU) leaves it a few mm off the plan it then executes, inside that margin.
     node = NodeProcess(work, domain, {'replan_rate': 50.0, 'horizon': 2.0,
-                                      'com_state_timeout': 0.2, 'replan_lead': 0.03}).start()
+                                      'com_state_timeout': 0.2, 'replan_lead': 0.03,
+                                      'cop_margin': 0.01}).start()
     out = work / 'robot.json'
     try:
+        # A robot walks on the node's first plan only once the node can plan (its log says).
+        assert node.wait_planning_ready(60.0), node.log_text()
         robot = subprocess.run(
             [sys.executable, ROBOT, '--scenario', 'flat_straight', '--out', str(out),
              '--push', ','.join(str(v) for v in PUSH)],
@@ -86,21 +93,32 @@ def test_plans_are_stamped_on_the_absolute_grid_and_start_where_the_robot_is(loo
     assert len(plans) > 100, len(plans)  # ~50 Hz over the 7.3 s walk
     executed = {i['k']: i for i in record['intervals']}
     push_step = round(PUSH[0] / DT)
-    gaps = []
+    steps = []
     for plan in plans:
         offset = (plan['stamp_ns'] - stamp) / (DT * 1e9)
         assert offset >= 0 and abs(offset - round(offset)) < 1e-6, plan['stamp_ns']
-        k = round(offset)
+        steps.append(round(offset))
+    gaps, late = [], 0
+    for index, (plan, k) in enumerate(zip(plans, steps)):
         if k == 0 or k not in executed or k in (push_step, push_step + 1):
             continue  # the reference (from the start); plans from states before the push
-        # The plan started from the state measured before step k, carried to k dt along
-        # the acceleration the node believed the robot was executing: where the robot then
-        # was, up to a plan that reached the robot after its interval had begun.
+        # The plan started from the state measured before step k (at most lead +
+        # com_state_timeout = 0.23 s before), carried to k dt step by step along the plan
+        # the node believed the robot was executing over each step j: the last plan it had
+        # sent before this one that covers j (started by then).
+        crossed = [j for j in range(k - 3, k) if j >= 0]
+        believed = [max(i for i in range(index) if steps[i] <= j) for j in crossed]
+        if [executed[j]['plan_index'] for j in crossed] != believed:
+            late += 1  # one of those reached the robot after its step had begun (busy CPU)
+            continue
         gaps.append(np.linalg.norm(np.subtract(plan['position'], executed[k]['position'])))
     gaps = np.array(gaps)
     print(f'\nplan start vs robot [mm]: median {1e3 * np.median(gaps):.3f}, '
-          f'p90 {1e3 * np.quantile(gaps, 0.9):.3f}, max {1e3 * gaps.max():.3f}, n {len(gaps)}')
-    assert len(gaps) > 100
+          f'p90 {1e3 * np.quantile(gaps, 0.9):.3f}, max {1e3 * gaps.max():.3f}, n {len(gaps)}, '
+          f'after a late plan {late}')
+    # Where the robot executed what the node believed, the plan starts where the robot is,
+    # up to a state measured in the step before k - 1 (carried with k - 1's acceleration).
+    assert len(gaps) > 50, (len(gaps), late)
     assert np.median(gaps) < 1e-4 and np.quantile(gaps, 0.95) < 1e-3, gaps
     assert gaps.max() < 1e-2, gaps
 
