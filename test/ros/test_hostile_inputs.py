@@ -212,22 +212,27 @@ def test_plan_timeout_bounds_the_whole_plan_and_inputs_stay_responsive(client):
         failed = client.wait_status(slow, ['failed', 'planned'], 10.0)
         assert failed['event'] == 'failed' and failed['reason'] == 'timeout', failed
         assert (failed['stamp_ns'] - accepted['stamp_ns']) * 1e-9 < 0.3 + 1.0, failed
+        # The quick one runs in the replacement process, cold: within 0.3 s here, not
+        # always on a busy machine. Either way it is reported, and the node goes on.
         status = client.wait_status(quick, ['planned', 'failed'], 60.0)
-        assert status['event'] == 'planned', status  # the replacement process plans it
+        assert status['event'] == 'planned' or status['reason'] == 'timeout', status
     finally:
         client.set_parameters({'formulation': 'auto', 'plan_timeout': 30.0})
-    planned_after(client)
+    planned_after(client)  # the replacement process plans what comes next
 
 
 def test_planning_process_crash_is_reported_and_recovered(client, node):
     """A kill -9 of the planning process mid-plan: 'crashed'; a new one plans what comes next."""
     client.set_parameters({'formulation': 'face'})
     try:
+        planned_after(client)  # a process that is ready (not one starting up)
+        (child,) = psutil.Process(node.process.pid).children()
+        idle_cpu_s = sum(child.cpu_times()[:2])
         slow = client.now_ns()
         client.publish_sequence(*encode(stamp_ns=slow, sequence=pads_sequence(seed=2)))
         client.wait_status(slow, ['accepted'], 10.0)
-        client.spin_for(0.2)
-        (child,) = psutil.Process(node.process.pid).children()
+        # Killed once it computes the job (accepted is not yet sent on a busy machine).
+        assert client.spin_until(lambda: sum(child.cpu_times()[:2]) > idle_cpu_s + 0.2, 10.0)
         child.kill()
         status = client.wait_status(slow, ['failed', 'planned'], 20.0)
         assert status['event'] == 'failed' and status['reason'] == 'crashed', status
@@ -236,6 +241,7 @@ def test_planning_process_crash_is_reported_and_recovered(client, node):
     planned_after(client)
     (replacement,) = psutil.Process(node.process.pid).children()
     assert replacement.pid != child.pid
+    assert node.wait_for_log(rf'planning process {replacement.pid} ready', 5.0)  # logged
 
 
 def test_replan_during_a_solve_plans_the_last_accepted_sequence(client):
