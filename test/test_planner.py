@@ -357,11 +357,12 @@ def test_friction_too_low_for_the_schedule_is_unreachable_and_quick():
     """Friction 0.01 cannot carry the CoM 1.7 m in 7.3 s: "unreachable", found quickly."""
     scenario = load_scenario('flat_straight')
     planner = Planner(DEFAULTS.with_overrides(scenario.planner_overrides))
-    start = time.perf_counter()
+    start = time.process_time()  # CPU time: beside other work, wall time says little
     with pytest.raises(OcpFailed) as info:
         planner.plan(_with_friction(scenario.sequence, 0.01))
     assert info.value.status == 'unreachable' and 'friction' in str(info.value)
-    assert time.perf_counter() - start < 3.0  # 5 s before expect_infeasible_problem
+    # 0.4-0.8 s of CPU (190 IPOPT iterations); 5.5 s (321) without expect_infeasible_problem.
+    assert time.process_time() - start < 3.0
     # Friction that suffices: planned, checked, as usual.
     plan = planner.plan(_with_friction(scenario.sequence, 0.05))
     assert plan.verification <= DEFAULTS.verify_tolerance
