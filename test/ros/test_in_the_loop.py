@@ -107,7 +107,8 @@ def test_plans_are_stamped_on_the_absolute_grid_and_start_where_the_robot_is(loo
         # the node believed the robot was executing over each step j: the last plan it had
         # sent before this one that covers j (started by then).
         crossed = [j for j in range(k - 3, k) if j >= 0]
-        believed = [max(i for i in range(index) if steps[i] <= j) for j in crossed]
+        believed = [max((i for i in range(index) if steps[i] <= j), default=None)
+                    for j in crossed]
         if [executed[j]['plan_index'] for j in crossed] != believed:
             late += 1  # one of those reached the robot after its step had begun (busy CPU)
             continue
