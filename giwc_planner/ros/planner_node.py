@@ -170,7 +170,7 @@ class PlannerNode(Node):
             'plans',
             'replans', 'failures', 'superseded', 'coalesced', 'message_gaps',
             'states_ignored', 'states_stale', 'slow_callbacks', 'callback_errors',
-            'recording_errors', 'excerpts_dropped'), 0)
+            'recording_errors', 'excerpts_dropped', 'late_plans'), 0)
         self._callback_max_s: Dict[str, float] = {}  # wall time [s], by callback name
         self._callback_cpu_max_s: Dict[str, float] = {}  # its thread's CPU time [s]
         self._last_sequence_number: Dict[str, int] = {}
@@ -705,6 +705,18 @@ class PlannerNode(Node):
                         in plan_to_messages(plan, context.sequence, frame, start_ns, others)]
         for topic, data in outputs:  # all out first, then recorded
             self._outputs[topic].publish(data)
+        # Ahead of its first step (>= 0), or late: the robot has begun that step on another
+        # plan, and the next re-plans carry the state along one it did not execute.
+        lead_ms = (start_ns - self._now_ns()) * 1e-6
+        if replan and lead_ms < 0.0:
+            self._count('late_plans')
+            if not self._throttled('late_plan'):
+                self.get_logger().warning(
+                    f'sequence {context.stamp_ns}: re-plan published {-lead_ms:.1f} ms after '
+                    f'its start (t = {plan.start_time_s:.3f} s; planned in '
+                    f'{result.run_time_s * 1e3:.1f} ms): raise replan_lead (now '
+                    f'{self._values["replan_lead"]:g} s) or lower replan_rate (late_plans '
+                    'counts them)')
         if self._recording is not None:
             self._open_bag(current)  # in case the result came before the executor opened it
             for topic, data in outputs:
@@ -722,7 +734,8 @@ class PlannerNode(Node):
             start_time_s=f'{plan.start_time_s:.6f}', plan_stamp=start_ns,
             terminal=plan.terminal, plan_time_s=f'{result.run_time_s:.6f}',
             planner_time_s=f'{result.child_time_s:.6f}',
-            latency_ms=latency_ms, **messages.plan_summary(plan), **self._load_values())
+            latency_ms=latency_ms, lead_ms=f'{lead_ms:.3f}', **messages.plan_summary(plan),
+            **self._load_values())
 
     # ------------------------------------------------------------------ housekeeping
     @timed('housekeeping')

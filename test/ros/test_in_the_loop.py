@@ -155,7 +155,7 @@ def test_every_executed_interval_is_realizable(loop_run):
 
 def test_node_replanned_at_rate_with_quick_callbacks(loop_run):
     """The bag of the sequence holds the re-plans: tens per second, every callback quick."""
-    _, log, node = loop_run
+    record, log, node = loop_run
     assert 'Traceback' not in log, log
     (bag,) = node.record_dir.glob('seq_*')  # one bag for the sequence and all re-plans
     statuses = [status_values(m) for topic, m, _ in read_bag(bag) if topic == 'planner_status']
@@ -166,3 +166,10 @@ def test_node_replanned_at_rate_with_quick_callbacks(loop_run):
     assert_callbacks_quick(last)
     assert int(last['states_ignored']) == 0, last
     assert {'reference', 'goal'} <= {s['terminal'] for s in replans}  # window, then the end
+    # Plans the node published after their start reached the robot after it, too.
+    node_late = sum(float(s['lead_ms']) < 0.0 for s in replans)
+    robot_late = sum(p['arrived_ns'] > p['stamp_ns'] for p in record['plans'])
+    leads = [float(s['lead_ms']) for s in replans]
+    print(f'\nlate plans: {node_late} published late, {robot_late} arrived late, of '
+          f'{len(replans)}; lead_ms median {np.median(leads):.1f}, min {min(leads):.1f}')
+    assert int(last['late_plans']) == node_late <= robot_late, (last['late_plans'], robot_late)
