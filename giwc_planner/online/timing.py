@@ -123,7 +123,8 @@ def carry_state(position: np.ndarray, velocity: np.ndarray, elapsed_s: float, st
         Grid step [s].
     acceleration_of : callable
         ``acceleration_of(j) -> np.ndarray`` of shape (3,) [m/s^2], for every step ``j`` from
-        ``floor(elapsed_s / dt)`` to ``step - 1``.
+        ``floor(elapsed_s / dt)`` to ``step - 1``; before the stamp, ``acceleration_of(-1)``
+        for all of it.
 
     Returns
     -------
@@ -133,6 +134,11 @@ def carry_state(position: np.ndarray, velocity: np.ndarray, elapsed_s: float, st
     """
     end_s = step * dt
     time_s = float(elapsed_s)
+    if time_s < 0.0:  # before the stamp, one stretch (however early the state)
+        until_s = min(0.0, end_s)
+        position, velocity = propagate_state(position, velocity, acceleration_of(-1),
+                                             until_s - time_s)
+        time_s = until_s
     j = int(math.floor(time_s / dt + TIME_TOLERANCE / dt))
     while end_s - time_s > TIME_TOLERANCE:
         until_s = min((j + 1) * dt, end_s)

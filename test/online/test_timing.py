@@ -78,11 +78,22 @@ def test_carry_crosses_each_step_with_its_own_acceleration():
 
 
 def test_carry_from_before_the_stamp_uses_what_the_robot_does_then():
-    """A state 0.05 s before the stamp crosses step -1 with the acceleration asked for it."""
+    """Before the stamp: one stretch with step -1's acceleration, however early the state."""
     p, v = np.zeros(3), np.array([0.2, 0.0, 0.0])
-    position, velocity = carry_state(p, v, -0.05, 0, 0.1, lambda j: np.zeros(3))
+    asked = []
+
+    def standing(j):
+        asked.append(j)
+        return np.zeros(3)
+
+    position, velocity = carry_state(p, v, -0.05, 0, 0.1, standing)
     np.testing.assert_allclose(position, [0.01, 0.0, 0.0], atol=1e-15)
     np.testing.assert_allclose(velocity, v)
+    assert asked == [-1]
+    asked.clear()
+    position, _ = carry_state(p, v, -3600.0, 1, 0.1, standing)  # an hour ahead: O(1)
+    np.testing.assert_allclose(position, [720.02, 0.0, 0.0], rtol=1e-12)
+    assert asked == [-1, 0]
 
 
 def test_shifted_sequence_drops_finished_contacts_and_keeps_the_stance():
