@@ -104,6 +104,20 @@ def test_a_lead_past_a_grid_point_carries_each_step_with_its_own_acceleration():
     np.testing.assert_allclose(plan.velocities[0], v + 0.1 * a13, atol=1e-9)
 
 
+def test_past_a_window_plan_the_robot_goes_on_with_the_reference():
+    """A window plan's last row continues the reference: past the window, the reference."""
+    online = OnlinePlanner(SETTINGS)
+    reference = online.accept(WALK.sequence, STAMP)
+    plan = online.replan(STAMP + 1.23, reference.positions[12], reference.velocities[12])
+    start, n = 13, plan.num_steps
+    assert plan.terminal == 'reference' and np.linalg.norm(reference.accelerations[start + n]) > 0
+    np.testing.assert_array_equal(online.executed_acceleration(start + n - 1),
+                                  plan.accelerations[n - 1])
+    np.testing.assert_array_equal(online.executed_acceleration(start + n),
+                                  reference.accelerations[start + n])
+    np.testing.assert_array_equal(online.executed_acceleration(10**6), np.zeros(3))
+
+
 def test_replan_on_a_grid_point_starts_there(receding):
     """A re-plan within 1 us of a grid time starts at it, from the measured state."""
     online, reference = receding

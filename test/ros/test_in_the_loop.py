@@ -103,10 +103,10 @@ def test_plans_are_stamped_on_the_absolute_grid_and_start_where_the_robot_is(loo
         if k == 0 or k not in executed or k in (push_step, push_step + 1):
             continue  # the reference (from the start); plans from states before the push
         # The plan started from the state measured before step k (at most lead +
-        # com_state_timeout = 0.23 s before), carried to k dt step by step along the plan
-        # the node believed the robot was executing over each step j: the last plan it had
-        # sent before this one that covers j (started by then).
-        crossed = [j for j in range(k - 3, k) if j >= 0]
+        # com_state_timeout + dt = 0.33 s before: four steps), carried to k dt step by step
+        # along the plan the node believed the robot was executing over each step j: the
+        # last plan it had sent before this one that covers j (started by then).
+        crossed = [j for j in range(k - 4, k) if j >= 0]
         believed = [max((i for i in range(index) if steps[i] <= j), default=None)
                     for j in crossed]
         if [executed[j]['plan_index'] for j in crossed] != believed:
@@ -117,8 +117,7 @@ def test_plans_are_stamped_on_the_absolute_grid_and_start_where_the_robot_is(loo
     print(f'\nplan start vs robot [mm]: median {1e3 * np.median(gaps):.3f}, '
           f'p90 {1e3 * np.quantile(gaps, 0.9):.3f}, max {1e3 * gaps.max():.3f}, n {len(gaps)}, '
           f'after a late plan {late}')
-    # Where the robot executed what the node believed, the plan starts where the robot is,
-    # up to a state measured in the step before k - 1 (carried with k - 1's acceleration).
+    # Where the robot executed what the node believed, the plan starts where the robot is.
     assert len(gaps) > 50, (len(gaps), late)
     assert np.median(gaps) < 1e-4 and np.quantile(gaps, 0.95) < 1e-3, gaps
     assert gaps.max() < 1e-2, gaps
@@ -166,10 +165,13 @@ def test_node_replanned_at_rate_with_quick_callbacks(loop_run):
     assert_callbacks_quick(last)
     assert int(last['states_ignored']) == 0, last
     assert {'reference', 'goal'} <= {s['terminal'] for s in replans}  # window, then the end
-    # Plans the node published after their start reached the robot after it, too.
+    # Plans the node published after their start reached the robot after it, too, or not at
+    # all (com_trajectory keeps the last plan only: a busy robot may miss one).
     node_late = sum(float(s['lead_ms']) < 0.0 for s in replans)
-    robot_late = sum(p['arrived_ns'] > p['stamp_ns'] for p in record['plans'])
+    published = sum(s['event'] in ('planned', 'replanned') for s in statuses)
+    missed = max(published - len(record['plans']), 0)
+    robot_late = sum(p['arrived_ns'] > p['stamp_ns'] for p in record['plans']) + missed
     leads = [float(s['lead_ms']) for s in replans]
-    print(f'\nlate plans: {node_late} published late, {robot_late} arrived late, of '
+    print(f'\nlate plans: {node_late} published late, {robot_late} arrived late or not, of '
           f'{len(replans)}; lead_ms median {np.median(leads):.1f}, min {min(leads):.1f}')
     assert int(last['late_plans']) == node_late <= robot_late, (last['late_plans'], robot_late)
