@@ -38,12 +38,16 @@ SETTINGS = DEFAULTS.with_overrides(dict(WALK.planner_overrides, horizon=2.0))
 STAMP = 100.0  # [s], any clock
 
 
+def accept_walk():
+    """Return a new receding-horizon re-planner that accepted the walk at STAMP; its plan."""
+    online = OnlinePlanner(SETTINGS)
+    return online, online.accept(WALK.sequence, STAMP)
+
+
 @pytest.fixture(scope='module')
 def receding():
-    """Return an accepted receding-horizon re-planner and its reference."""
-    online = OnlinePlanner(SETTINGS)
-    reference = online.accept(WALK.sequence, STAMP)
-    return online, reference
+    """Return an accepted receding-horizon re-planner and its reference (shared)."""
+    return accept_walk()
 
 
 def check_on_true_contacts(plan, sequence):
@@ -89,8 +93,7 @@ def test_replan_between_grid_points_starts_at_the_next_one(receding):
 
 def test_a_lead_past_a_grid_point_carries_each_step_with_its_own_acceleration():
     """From 1.23 s with a 0.1 s lead: start at 1.4 s, 0.07 s carried on step 12, 0.1 s on 13."""
-    online = OnlinePlanner(SETTINGS)
-    reference = online.accept(WALK.sequence, STAMP)
+    online, reference = accept_walk()  # its own: no other test's plans
     position = reference.positions[12] + np.array([0.004, -0.003, 0.002])
     velocity = reference.velocities[12]
     plan = online.replan(STAMP + 1.23, position, velocity, lead_s=0.1)
@@ -106,8 +109,7 @@ def test_a_lead_past_a_grid_point_carries_each_step_with_its_own_acceleration():
 
 def test_past_a_window_plan_the_robot_goes_on_with_the_reference():
     """A window plan's last row continues the reference: past the window, the reference."""
-    online = OnlinePlanner(SETTINGS)
-    reference = online.accept(WALK.sequence, STAMP)
+    online, reference = accept_walk()  # its own: no other test's plans
     plan = online.replan(STAMP + 1.23, reference.positions[12], reference.velocities[12])
     start, n = 13, plan.num_steps
     assert plan.terminal == 'reference' and np.linalg.norm(reference.accelerations[start + n]) > 0
